@@ -1,0 +1,1 @@
+"""Top-down views: occupancy grids, rendered top-down images, annotated global views, map directories."""

@@ -1,0 +1,491 @@
+"""Load and validate world YAML files (format: docs/world-format.md).
+
+Every problem is a `WorldError` naming the file, the line and key, and what is wrong, so the
+CLI can print one line instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Callable
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+from shapely.geometry import Point, Polygon
+from shapely.strtree import STRtree
+
+from nava3_bt.errors import WorldError
+from nava3_bt.sim_stubs.world import (
+    Area,
+    Box,
+    Color,
+    Opening,
+    Point2,
+    Region,
+    Solid,
+    SpawnArea,
+    Wall,
+    World,
+)
+
+# Named colours keep hand-written worlds readable; anything else is "#rrggbb" or [r, g, b].
+NAMED_COLORS: dict[str, str] = {
+    "white": "#f2f2f2", "black": "#222222", "grey": "#8c8c8c", "gray": "#8c8c8c",
+    "light grey": "#c8c8c8", "dark grey": "#4d4d4d", "red": "#c0392b", "green": "#3f8f3f",
+    "blue": "#2e5c9e", "yellow": "#e8c547", "orange": "#e67e22", "brown": "#7b4f2c",
+    "beige": "#d9c7a3", "wood": "#a0703c", "silver": "#b8bcc2", "purple": "#7d4e9e",
+    "pink": "#e39bb0", "teal": "#2a8c8c", "cream": "#efe6cf",
+}
+
+SHAPES = ("box", "cylinder", "mesh")
+BUILTIN_PACKAGE = "nava3_bt.sim_stubs"
+BUILTIN_DIR = "worlds"
+
+
+class _Lines:
+    """Line numbers of every YAML node, keyed by its key path ("objects[3].pose")."""
+
+    def __init__(self) -> None:
+        self.by_path: dict[str, int] = {}
+
+    def line(self, path: str) -> int | None:
+        while path:
+            if path in self.by_path:
+                return self.by_path[path]
+            path = path.rpartition("[")[0] if path.endswith("]") else path.rpartition(".")[0]
+        return self.by_path.get("")
+
+
+def _to_python(node: yaml.Node, path: str, lines: _Lines) -> Any:
+    lines.by_path[path] = node.start_mark.line + 1
+    if isinstance(node, yaml.MappingNode):
+        out: dict[str, Any] = {}
+        for key_node, value_node in node.value:
+            key = str(key_node.value)
+            child = f"{path}.{key}" if path else key
+            if key in out:
+                raise _Problem(child, f"key {key!r} appears twice")
+            out[key] = _to_python(value_node, child, lines)
+        return out
+    if isinstance(node, yaml.SequenceNode):
+        return [_to_python(n, f"{path}[{i}]", lines) for i, n in enumerate(node.value)]
+    return yaml.safe_load(yaml.serialize(node))
+
+
+class _Problem(Exception):
+    def __init__(self, path: str, message: str) -> None:
+        super().__init__(message)
+        self.path = path
+        self.message = message
+
+
+class _Section:
+    """A mapping being read: typed getters, and `done()` rejects keys nobody read."""
+
+    def __init__(self, data: Any, path: str) -> None:
+        if not isinstance(data, dict):
+            raise _Problem(path, f"expected a mapping, got {_kind(data)}")
+        self.data = data
+        self.path = path
+        self.seen: set[str] = set()
+
+    def key_path(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def get(self, key: str, convert: Callable[[Any, str], Any], default: Any = ...) -> Any:
+        self.seen.add(key)
+        if key not in self.data:
+            if default is ...:
+                raise _Problem(self.path, f"missing required key {key!r}")
+            return default
+        return convert(self.data[key], self.key_path(key))
+
+    def done(self) -> None:
+        for key in self.data:
+            if key not in self.seen:
+                close = difflib.get_close_matches(key, sorted(self.seen), n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                known = ", ".join(sorted(self.seen))
+                raise _Problem(self.key_path(key), f"unknown key {key!r}{hint}; known: {known}")
+
+
+def _kind(value: Any) -> str:
+    return "nothing" if value is None else type(value).__name__
+
+
+def _number(value: Any, path: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise _Problem(path, f"expected a number, got {value!r}")
+    return float(value)
+
+
+def _positive(value: Any, path: str) -> float:
+    number = _number(value, path)
+    if number <= 0.0:
+        raise _Problem(path, f"must be > 0, got {value!r}")
+    return number
+
+
+def _non_negative(value: Any, path: str) -> float:
+    number = _number(value, path)
+    if number < 0.0:
+        raise _Problem(path, f"must be >= 0, got {value!r}")
+    return number
+
+
+def _text(value: Any, path: str) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise _Problem(path, f"expected non-empty text, got {value!r}")
+    return value.strip()
+
+
+def _flag(value: Any, path: str) -> bool:
+    if not isinstance(value, bool):
+        raise _Problem(path, f"expected true or false, got {value!r}")
+    return value
+
+
+def _numbers(count: int) -> Callable[[Any, str], tuple[float, ...]]:
+    def convert(value: Any, path: str) -> tuple[float, ...]:
+        if not isinstance(value, list) or len(value) != count:
+            raise _Problem(path, f"expected a list of {count} numbers, got {value!r}")
+        return tuple(_number(v, f"{path}[{i}]") for i, v in enumerate(value))
+
+    return convert
+
+
+def _polygon(value: Any, path: str) -> tuple[Point2, ...]:
+    """A polygon as [[x, y], ...] (3+ points) or a rectangle as {min: [x, y], max: [x, y]}."""
+    if isinstance(value, dict):
+        rect = _Section(value, path)
+        x0, y0 = rect.get("min", _numbers(2))
+        x1, y1 = rect.get("max", _numbers(2))
+        rect.done()
+        if x1 <= x0 or y1 <= y0:
+            raise _Problem(path, "rectangle max must be greater than min on both axes")
+        points: tuple[Point2, ...] = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+    elif isinstance(value, list) and len(value) >= 3:
+        points = tuple(_numbers(2)(p, f"{path}[{i}]") for i, p in enumerate(value))  # type: ignore[misc]
+    else:
+        raise _Problem(path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}")
+    shape = Polygon(points)
+    if not shape.is_valid or shape.area <= 0.0:
+        raise _Problem(path, "polygon is degenerate or crosses itself")
+    return points
+
+
+def _color(value: Any, path: str) -> Color:
+    if isinstance(value, str):
+        text = NAMED_COLORS.get(value.strip().lower(), value.strip())
+        if len(text) == 7 and text.startswith("#"):
+            try:
+                return tuple(int(text[i : i + 2], 16) / 255.0 for i in (1, 3, 5))  # type: ignore[return-value]
+            except ValueError:
+                pass
+        names = ", ".join(sorted(NAMED_COLORS))
+        raise _Problem(path, f"unknown colour {value!r}: use '#rrggbb', [r, g, b] 0-255 or one of {names}")
+    rgb = _numbers(3)(value, path)
+    if any(not 0.0 <= c <= 255.0 for c in rgb):
+        raise _Problem(path, "colour components must be within 0-255")
+    return tuple(c / 255.0 for c in rgb)  # type: ignore[return-value]
+
+
+def _choice(options: tuple[str, ...]) -> Callable[[Any, str], str]:
+    def convert(value: Any, path: str) -> str:
+        if value not in options:
+            raise _Problem(path, f"expected one of {', '.join(options)}, got {value!r}")
+        return value
+
+    return convert
+
+
+def _list(value: Any, path: str) -> list[Any]:
+    if not isinstance(value, list):
+        raise _Problem(path, f"expected a list, got {_kind(value)}")
+    return value
+
+
+class _Parser:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+
+    def world(self, data: Any) -> tuple[World, float, bool]:
+        """The world, its overlap tolerance and whether overlaps are checked."""
+        top = _Section(data, "")
+        name = top.get("name", _text)
+        description = top.get("description", _text, "")
+        defaults = _Section(top.get("defaults", lambda v, p: v, {}), top.key_path("defaults"))
+        wall_height = defaults.get("wall_height", _positive, 2.7)
+        wall_thickness = defaults.get("wall_thickness", _positive, 0.12)
+        defaults.done()
+        tolerance = top.get("overlap_tolerance", _non_negative, 0.02)
+        check_overlaps = top.get("check_overlaps", _flag, True)
+        notes = top.get("notes", lambda v, p: {str(k): str(x) for k, x in _Section(v, p).data.items()}, {})
+        areas = tuple(
+            self.area(a, f"areas[{i}]") for i, a in enumerate(top.get("areas", _list))
+        )
+        walls = tuple(
+            self.wall(w, f"walls[{i}]", wall_height, wall_thickness)
+            for i, w in enumerate(top.get("walls", _list, []))
+        )
+        solids = tuple(
+            self.solid(o, f"{section}[{i}]", section.rstrip("s") if section == "objects" else "furniture")
+            for section in ("furniture", "objects")
+            for i, o in enumerate(top.get(section, _list, []))
+        )
+        spawn = tuple(
+            self.spawn(s, f"spawn_areas[{i}]") for i, s in enumerate(top.get("spawn_areas", _list, []))
+        )
+        top.done()
+        if not areas:
+            raise _Problem("areas", "a world needs at least one area")
+        world = World(
+            name=name, description=description, areas=areas, walls=walls, solids=solids,
+            spawn_areas=spawn, wall_height=wall_height, source=str(self.path), notes=notes,
+        )
+        return world, tolerance, check_overlaps
+
+    def area(self, data: Any, path: str) -> Area:
+        section = _Section(data, path)
+        area_id = section.get("id", _text)
+        label = section.get("label", _text)
+        polygon = section.get("polygon", _polygon)
+        regions = tuple(
+            self.region(r, f"{path}.regions[{i}]", area_id)
+            for i, r in enumerate(section.get("regions", _list, []))
+        )
+        section.done()
+        return Area(id=area_id, label=label, polygon=polygon, regions=regions)
+
+    def region(self, data: Any, path: str, area_id: str) -> Region:
+        section = _Section(data, path)
+        region = Region(label=section.get("label", _text), polygon=section.get("polygon", _polygon), area_id=area_id)
+        section.done()
+        return region
+
+    def wall(self, data: Any, path: str, height: float, thickness: float) -> Wall:
+        section = _Section(data, path)
+        wall = Wall(
+            id=section.get("id", _text, path),
+            start=section.get("from", _numbers(2)),
+            end=section.get("to", _numbers(2)),
+            thickness=section.get("thickness", _positive, thickness),
+            height=section.get("height", _positive, height),
+            openings=tuple(
+                self.opening(o, f"{path}.{kind}s[{i}]", kind)
+                for kind in ("door", "window")
+                for i, o in enumerate(section.get(f"{kind}s", _list, []))
+            ),
+        )
+        section.done()
+        if wall.length <= 0.0:
+            raise _Problem(path, "wall has zero length ('from' equals 'to')")
+        spans = sorted((o.at - o.width / 2.0, o.at + o.width / 2.0) for o in wall.openings)
+        for (s0, s1), (t0, _) in zip(spans, spans[1:], strict=False):
+            if t0 < s1:
+                raise _Problem(path, f"openings overlap between {t0:.2f} m and {s1:.2f} m along the wall")
+        for o in wall.openings:
+            if o.at - o.width / 2.0 < 0.0 or o.at + o.width / 2.0 > wall.length:
+                raise _Problem(path, f"{o.kind} at {o.at} m (width {o.width} m) does not fit in the {wall.length:.2f} m wall")
+            if o.sill + o.height > wall.height:
+                raise _Problem(path, f"{o.kind} at {o.at} m is taller than the wall ({wall.height} m)")
+        return wall
+
+    def opening(self, data: Any, path: str, kind: str) -> Opening:
+        section = _Section(data, path)
+        opening = Opening(
+            kind=kind,
+            at=section.get("at", _non_negative),
+            width=section.get("width", _positive, 0.9 if kind == "door" else 1.2),
+            height=section.get("height", _positive, 2.1 if kind == "door" else 1.2),
+            sill=section.get("sill", _non_negative, 0.0 if kind == "door" else 0.9),
+        )
+        section.done()
+        return opening
+
+    def solid(self, data: Any, path: str, kind: str) -> Solid:
+        section = _Section(data, path)
+        instance_id = section.get("id", _text)
+        category = section.get("category", _text)
+        x, y, yaw_deg = section.get("pose", _numbers(3))
+        z = section.get("z", _non_negative, 0.0)
+        shape = section.get("shape", _choice(SHAPES), "box")
+        mesh = section.get("mesh", lambda v, p: self.mesh_path(v, p), None)
+        size = section.get("size", _numbers(3), None)
+        color = section.get("color", _color, (0.6, 0.6, 0.6))
+        inside = section.get("inside", _text, None)
+        section.done()
+        if shape == "mesh":
+            if mesh is None:
+                raise _Problem(path, "shape 'mesh' needs a 'mesh' file")
+            if size is None:
+                size = _mesh_size(mesh, section.key_path("mesh"))
+        elif mesh is not None:
+            raise _Problem(section.key_path("mesh"), f"'mesh' is only for shape 'mesh', not {shape!r}")
+        if size is None:
+            raise _Problem(path, "missing required key 'size'")
+        if any(s <= 0.0 for s in size):
+            raise _Problem(section.key_path("size"), f"sizes must be > 0, got {list(size)}")
+        if shape == "cylinder" and not math.isclose(size[0], size[1], rel_tol=1e-6):
+            raise _Problem(section.key_path("size"), "a cylinder needs equal x and y sizes (its diameter)")
+        box = Box(x=x, y=y, yaw=math.radians(yaw_deg), z=z, size=size)
+        return Solid(id=instance_id, category=category.lower(), kind=kind, box=box, color=color,
+                     shape=shape, mesh=mesh, inside=inside)
+
+    def spawn(self, data: Any, path: str) -> SpawnArea:
+        section = _Section(data, path)
+        spawn = SpawnArea(label=section.get("label", _text), polygon=section.get("polygon", _polygon))
+        section.done()
+        return spawn
+
+    def mesh_path(self, value: Any, path: str) -> Path:
+        mesh = (self.path.parent / _text(value, path)).resolve()
+        if not mesh.is_file():
+            raise _Problem(path, f"mesh file {str(value)!r} not found (looked for {mesh})")
+        return mesh
+
+
+def _mesh_size(mesh: Path, path: str) -> tuple[float, float, float]:
+    import open3d as o3d  # deferred: loading a world without meshes needs no open3d
+
+    legacy = o3d.io.read_triangle_mesh(str(mesh))
+    if len(legacy.triangles) == 0:
+        raise _Problem(path, f"mesh file {mesh.name!r} has no triangles open3d can read")
+    extent = legacy.get_axis_aligned_bounding_box().get_extent()
+    return (float(extent[0]), float(extent[1]), float(extent[2]))
+
+
+def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True) -> None:
+    """Check the world's consistency; raises `_Problem` with the offending key path."""
+    seen_ids: dict[str, str] = {}
+    for index, area in enumerate(world.areas):
+        _unique(seen_ids, area.id, f"areas[{index}].id", "area id")
+    labels: dict[str, str] = {}
+    for index, area in enumerate(world.areas):
+        _unique(labels, area.label.lower(), f"areas[{index}].label", "region label")
+        for r_index, region in enumerate(area.regions):
+            key = f"areas[{index}].regions[{r_index}]"
+            _unique(labels, region.label.lower(), f"{key}.label", "region label")
+            if not area.shape.buffer(tolerance).covers(region.shape):
+                raise _Problem(f"{key}.polygon", f"region {region.label!r} reaches outside its area {area.label!r}")
+    for i, a in enumerate(world.areas):
+        for b in world.areas[i + 1 :]:
+            if a.shape.buffer(-tolerance).intersects(b.shape.buffer(-tolerance)):
+                raise _Problem(f"areas[{i}].polygon", f"areas {a.label!r} and {b.label!r} overlap")
+    footprint = world.footprint.buffer(tolerance)
+    solid_paths = _solid_paths(world)
+    instance_ids: dict[str, str] = {}
+    for solid in world.solids:
+        path = solid_paths[solid.id]
+        _unique(instance_ids, solid.id, f"{path}.id", "instance id")
+        if not footprint.covers(Point(solid.box.x, solid.box.y)):
+            raise _Problem(f"{path}.pose", f"{solid.id!r} at ({solid.box.x:g}, {solid.box.y:g}) is outside every area")
+        if solid.inside is not None and solid.inside not in world._solids_by_id:
+            raise _Problem(f"{path}.inside", f"{solid.id!r} is inside unknown instance {solid.inside!r}")
+    for index, spawn in enumerate(world.spawn_areas):
+        if not footprint.covers(spawn.shape):
+            raise _Problem(f"spawn_areas[{index}].polygon", f"spawn area {spawn.label!r} reaches outside every area")
+    if check_overlaps:
+        _check_overlaps(world, tolerance, solid_paths)
+
+
+def _unique(seen: dict[str, str], value: str, path: str, what: str) -> None:
+    if value in seen:
+        raise _Problem(path, f"{what} {value!r} is used twice (first at {seen[value]})")
+    seen[value] = path
+
+
+def _solid_paths(world: World) -> dict[str, str]:
+    counters = {"furniture": 0, "object": 0}
+    paths: dict[str, str] = {}
+    for solid in world.solids:
+        section = "furniture" if solid.kind == "furniture" else "objects"
+        paths.setdefault(solid.id, f"{section}[{counters[solid.kind]}]")
+        counters[solid.kind] += 1
+    return paths
+
+
+def _check_overlaps(world: World, tolerance: float, solid_paths: dict[str, str]) -> None:
+    """Solids may touch (a cup on a table) but not interpenetrate by more than `tolerance`."""
+    boxes: list[tuple[str, str, Box, Polygon]] = [
+        (s.id, solid_paths[s.id], s.box, s.footprint()) for s in world.solids
+    ]
+    boxes += [
+        (f"wall {w.id!r}", f"walls[{i}]", b, b.footprint())
+        for i, w in enumerate(world.walls)
+        for _, b in w.pieces()
+    ]
+    shrunk = [shape.buffer(-tolerance / 2.0) for *_, shape in boxes]
+    tree = STRtree(shrunk)
+    containers = {s.id: s.inside for s in world.solids if s.inside}
+    for i, j in zip(*tree.query(shrunk, predicate="intersects"), strict=True):
+        if i >= j:
+            continue
+        (id_a, path_a, a, _), (id_b, path_b, b, _) = boxes[i], boxes[j]
+        if id_a.startswith("wall ") and id_b.startswith("wall "):
+            continue  # wall pieces meet at corners by design
+        if containers.get(id_a) == id_b or containers.get(id_b) == id_a:
+            continue
+        z_overlap = min(a.top, b.top) - max(a.z, b.z)
+        if z_overlap > tolerance:
+            # Name the solid declared later: it is the one most likely just added.
+            path = path_a if id_b.startswith("wall ") else path_b
+            raise _Problem(path, f"{id_a} and {id_b} overlap by more than {tolerance} m")
+
+
+def world_path(name_or_path: str) -> Path:
+    """A built-in world name ("office") or a path to a world YAML file."""
+    candidate = Path(name_or_path)
+    if candidate.suffix in (".yaml", ".yml") or candidate.exists():
+        return candidate
+    builtin = resources.files(BUILTIN_PACKAGE) / BUILTIN_DIR / f"{name_or_path}.yaml"
+    if builtin.is_file():
+        return Path(str(builtin))
+    names = ", ".join(sorted(builtin_world_names()))
+    raise WorldError(f"unknown world {name_or_path!r}: built-in worlds are {names}, 'ithor:<room>', or a .yaml path")
+
+
+def builtin_world_names() -> list[str]:
+    folder = resources.files(BUILTIN_PACKAGE) / BUILTIN_DIR
+    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_world_file(path: Path) -> World:
+    """Parse and validate a world YAML file; every problem is one `WorldError` line."""
+    lines = _Lines()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise WorldError(f"{path}: cannot read world file ({exc.strerror or exc})") from None
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise WorldError(f"{path}{where}: malformed YAML: {problem}") from None
+    if node is None:
+        raise WorldError(f"{path}: world file is empty")
+    try:
+        data = _to_python(node, "", lines)
+        parser = _Parser(path)
+        world, tolerance, check_overlaps = parser.world(data)
+        validate(world, tolerance, check_overlaps=check_overlaps)
+    except _Problem as problem:
+        line = lines.line(problem.path)
+        where = f":{line}" if line else ""
+        key = f" {problem.path}:" if problem.path else ""
+        raise WorldError(f"{path}{where}:{key} {problem.message}") from None
+    return world
+
+
+def load_world(name_or_path: str) -> World:
+    """A world by built-in name, `ithor:<room>` or YAML path."""
+    if name_or_path.startswith("ithor:"):
+        from nava3_bt.sim_stubs.ithor import load_ithor_world
+
+        return load_ithor_world(name_or_path.partition(":")[2])
+    return load_world_file(world_path(name_or_path))
