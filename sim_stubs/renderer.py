@@ -1,0 +1,98 @@
+"""RGB, planar depth and instance ids of a world from a pinhole camera, by ray casting.
+
+Filament's offscreen renderer is unusably slow without a GPU here, so RGB is shaded by
+hand: Lambert with a ceiling light plus a camera headlight, per-instance albedo, and a
+fixed world-space texture so surfaces are not flat (a pointing model needs some texture).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import open3d as o3d
+
+from nava3_bt.drivers.camera import CameraIntrinsics
+from nava3_bt.sim_stubs.scene import SceneGeometry
+
+LIGHT_DIRECTION = (np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9])).astype(np.float32)
+TEXTURE_CELL = 0.025  # metres: the size of the texture speckles
+TEXTURE_AMPLITUDE = 0.035
+HASH_WEIGHTS = np.array([12.9898, 78.233, 37.719], dtype=np.float32)
+
+
+@dataclass(frozen=True)
+class RenderedView:
+    rgb: np.ndarray  # uint8 HxWx3
+    depth: np.ndarray  # float32 HxW planar z in metres, NaN where nothing was hit
+    instance_ids: np.ndarray  # int32 HxW, SceneGeometry instance indices (0 = nothing)
+
+
+class Renderer:
+    """Renders one camera's views; ray directions are computed once per intrinsics."""
+
+    def __init__(self, geometry: SceneGeometry, intrinsics: CameraIntrinsics) -> None:
+        self.geometry = geometry
+        self.intrinsics = intrinsics
+        u, v = np.meshgrid(np.arange(intrinsics.width), np.arange(intrinsics.height))
+        # Pixel integers are pixel centres (RealSense's convention), and the optical z
+        # component is 1 so that t_hit is planar depth.
+        self._directions = np.stack(
+            [(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy, np.ones_like(u, float)],
+            axis=-1,
+        ).reshape(-1, 3).astype(np.float32)
+        self._inverse_lengths = (1.0 / np.linalg.norm(self._directions, axis=1)).astype(np.float32)
+        self._rays = np.empty((self._directions.shape[0], 6), dtype=np.float32)
+
+    def render(self, world_from_camera: np.ndarray, threads: int = 0) -> RenderedView:
+        """One view from a camera pose; `threads` 0 lets open3d use every core."""
+        rotation = world_from_camera[:3, :3].astype(np.float32)
+        directions = self._rays[:, 3:]
+        np.matmul(self._directions, rotation.T, out=directions)
+        self._rays[:, :3] = world_from_camera[:3, 3]
+        hits = self.geometry.scene.cast_rays(o3d.core.Tensor.from_numpy(self._rays), nthreads=threads)
+        height, width = self.intrinsics.height, self.intrinsics.width
+        t_hit = hits["t_hit"].numpy()
+        instances = self.geometry.instance_indices(hits["geometry_ids"].numpy())
+        normals = hits["primitive_normals"].numpy()
+        origin = world_from_camera[:3, 3].astype(np.float32)
+        rgb = shade(origin, directions, self._inverse_lengths, t_hit, normals, self.geometry.albedo[instances])
+        depth = np.where(np.isfinite(t_hit), t_hit, np.nan).astype(np.float32)
+        return RenderedView(
+            rgb=rgb.reshape(height, width, 3),
+            depth=depth.reshape(height, width),
+            instance_ids=instances.reshape(height, width).astype(np.int32),
+        )
+
+
+def shade(
+    origin: np.ndarray,
+    directions: np.ndarray,
+    inverse_lengths: np.ndarray,
+    t_hit: np.ndarray,
+    normals: np.ndarray,
+    albedo: np.ndarray,
+) -> np.ndarray:
+    """Per-ray colour (N, 3) uint8 from hit geometry; misses come out black.
+
+    float32 throughout: this runs on every pixel of every frame.
+    """
+    hit = np.isfinite(t_hit)
+    t = np.where(hit, t_hit, np.float32(0.0))
+    facing = np.einsum("ij,ij->i", normals, directions) * inverse_lengths
+    # Normals follow triangle winding; flip those facing away so the light sees the front.
+    lambert = (normals @ LIGHT_DIRECTION) * -np.sign(facing)
+    np.clip(lambert, 0.0, 1.0, out=lambert)
+    intensity = np.float32(0.30) + np.float32(0.45) * lambert + np.float32(0.30) * np.abs(facing)
+    points = directions * t[:, None]
+    points += origin
+    points *= np.float32(1.0 / TEXTURE_CELL)
+    # Classic shader hash of the texture cell: stable speckle fixed to world surfaces.
+    phase = np.floor(points) @ HASH_WEIGHTS
+    speckle = np.sin(phase) * np.float32(43758.5453)
+    speckle -= np.floor(speckle)
+    intensity += (speckle - np.float32(0.5)) * np.float32(2.0 * TEXTURE_AMPLITUDE)
+    color = albedo * intensity[:, None]
+    color[~hit] = 0.0
+    np.clip(color, 0.0, 1.0, out=color)
+    return (color * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
