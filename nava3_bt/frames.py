@@ -54,7 +54,11 @@ def world_from_base(pose: Pose2D) -> np.ndarray:
 def backproject(u: float, v: float, depth: float, intrinsics: CameraIntrinsics) -> np.ndarray:
     """Pixel (u, v) with planar depth -> point in the camera optical frame (the paper's eq.)."""
     return np.array(
-        [(u - intrinsics.cx) * depth / intrinsics.fx, (v - intrinsics.cy) * depth / intrinsics.fy, depth]
+        [
+            (u - intrinsics.cx) * depth / intrinsics.fx,
+            (v - intrinsics.cy) * depth / intrinsics.fy,
+            depth,
+        ]
     )
 
 

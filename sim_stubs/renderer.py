@@ -11,11 +11,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
-
 from nava3_bt.drivers.camera import CameraIntrinsics
 from nava3_bt.sim_stubs.scene import SceneGeometry
 
-LIGHT_DIRECTION = (np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9])).astype(np.float32)
+LIGHT_DIRECTION = (np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9])).astype(
+    np.float32
+)
 TEXTURE_CELL = 0.025  # metres: the size of the texture speckles
 TEXTURE_AMPLITUDE = 0.035
 HASH_WEIGHTS = np.array([12.9898, 78.233, 37.719], dtype=np.float32)
@@ -37,10 +38,18 @@ class Renderer:
         u, v = np.meshgrid(np.arange(intrinsics.width), np.arange(intrinsics.height))
         # Pixel integers are pixel centres (RealSense's convention), and the optical z
         # component is 1 so that t_hit is planar depth.
-        self._directions = np.stack(
-            [(u - intrinsics.cx) / intrinsics.fx, (v - intrinsics.cy) / intrinsics.fy, np.ones_like(u, float)],
-            axis=-1,
-        ).reshape(-1, 3).astype(np.float32)
+        self._directions = (
+            np.stack(
+                [
+                    (u - intrinsics.cx) / intrinsics.fx,
+                    (v - intrinsics.cy) / intrinsics.fy,
+                    np.ones_like(u, float),
+                ],
+                axis=-1,
+            )
+            .reshape(-1, 3)
+            .astype(np.float32)
+        )
         self._inverse_lengths = (1.0 / np.linalg.norm(self._directions, axis=1)).astype(np.float32)
         self._rays = np.empty((self._directions.shape[0], 6), dtype=np.float32)
 
@@ -50,13 +59,22 @@ class Renderer:
         directions = self._rays[:, 3:]
         np.matmul(self._directions, rotation.T, out=directions)
         self._rays[:, :3] = world_from_camera[:3, 3]
-        hits = self.geometry.scene.cast_rays(o3d.core.Tensor.from_numpy(self._rays), nthreads=threads)
+        hits = self.geometry.scene.cast_rays(
+            o3d.core.Tensor.from_numpy(self._rays), nthreads=threads
+        )
         height, width = self.intrinsics.height, self.intrinsics.width
         t_hit = hits["t_hit"].numpy()
         instances = self.geometry.instance_indices(hits["geometry_ids"].numpy())
         normals = hits["primitive_normals"].numpy()
         origin = world_from_camera[:3, 3].astype(np.float32)
-        rgb = shade(origin, directions, self._inverse_lengths, t_hit, normals, self.geometry.albedo[instances])
+        rgb = shade(
+            origin,
+            directions,
+            self._inverse_lengths,
+            t_hit,
+            normals,
+            self.geometry.albedo[instances],
+        )
         depth = np.where(np.isfinite(t_hit), t_hit, np.nan).astype(np.float32)
         return RenderedView(
             rgb=rgb.reshape(height, width, 3),

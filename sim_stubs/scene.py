@@ -7,7 +7,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
-
 from nava3_bt.sim_stubs.world import Box, Color, Solid, World
 
 FLOOR_COLOR: Color = (0.72, 0.68, 0.60)
@@ -36,22 +35,35 @@ class SceneGeometry:
         self.instances: list[Instance] = [Instance(0, "", "nothing", (0.0, 0.0, 0.0))]
         geometry_to_instance: list[int] = []
 
-        def add(instance_id: str, category: str, color: Color, meshes: list[o3d.geometry.TriangleMesh]) -> None:
+        def add(
+            instance_id: str, category: str, color: Color, meshes: list[o3d.geometry.TriangleMesh]
+        ) -> None:
             index = len(self.instances)
             self.instances.append(Instance(index, instance_id, category, color))
             for mesh in meshes:
                 geometry_id = self.scene.add_triangles(
-                    np.asarray(mesh.vertices, dtype=np.float32), np.asarray(mesh.triangles, dtype=np.uint32)
+                    np.asarray(mesh.vertices, dtype=np.float32),
+                    np.asarray(mesh.triangles, dtype=np.uint32),
                 )
                 # Geometry ids are dense from 0 in insertion order; keep the table aligned.
                 assert geometry_id == len(geometry_to_instance)
                 geometry_to_instance.append(index)
 
         x0, y0, x1, y1 = world.bounds(margin=0.5)
-        add("floor", "floor", FLOOR_COLOR, [box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, -SLAB, (x1 - x0, y1 - y0, SLAB)))])
+        add(
+            "floor",
+            "floor",
+            FLOOR_COLOR,
+            [box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, -SLAB, (x1 - x0, y1 - y0, SLAB)))],
+        )
         if include_ceiling:
             top = max([world.wall_height] + [w.height for w in world.walls])
-            add("ceiling", "ceiling", CEILING_COLOR, [box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, top, (x1 - x0, y1 - y0, SLAB)))])
+            add(
+                "ceiling",
+                "ceiling",
+                CEILING_COLOR,
+                [box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, top, (x1 - x0, y1 - y0, SLAB)))],
+            )
         for wall in world.walls:
             pieces = list(wall.pieces())
             add(wall.id, "wall", WALL_COLOR, [box_mesh(b) for kind, b in pieces if kind == "wall"])
@@ -61,7 +73,7 @@ class SceneGeometry:
         for solid in world.solids:
             add(solid.id, solid.category, solid.color, [solid_mesh(solid)])
 
-        self.instance_of_geometry = np.array(geometry_to_instance + [0], dtype=np.int32)
+        self.instance_of_geometry = np.array([*geometry_to_instance, 0], dtype=np.int32)
         self.albedo = np.array([inst.color for inst in self.instances], dtype=np.float32)
         self.index_of_id = {inst.id: inst.index for inst in self.instances if inst.index}
 
@@ -86,7 +98,9 @@ def solid_mesh(solid: Solid) -> o3d.geometry.TriangleMesh:
     box = solid.box
     if solid.shape == "cylinder":
         radius, height = box.size[0] / 2.0, box.size[2]
-        mesh = o3d.geometry.TriangleMesh.create_cylinder(radius=radius, height=height, resolution=24)
+        mesh = o3d.geometry.TriangleMesh.create_cylinder(
+            radius=radius, height=height, resolution=24
+        )
         mesh.translate((0.0, 0.0, height / 2.0))
         return _place(mesh, box)
     if solid.shape == "mesh" and solid.mesh is not None:

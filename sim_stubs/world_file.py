@@ -7,6 +7,7 @@ CLI can print one line instead of a traceback.
 from __future__ import annotations
 
 import difflib
+import itertools
 import math
 from collections.abc import Callable
 from importlib import resources
@@ -14,10 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from shapely.geometry import Point, Polygon
-from shapely.strtree import STRtree
-
-from nava3_bt.errors import WorldError
 from nava3_bt.sim_stubs.world import (
     Area,
     Box,
@@ -30,14 +27,32 @@ from nava3_bt.sim_stubs.world import (
     Wall,
     World,
 )
+from shapely.geometry import Point, Polygon
+from shapely.strtree import STRtree
+
+from nava3_bt.errors import WorldError
 
 # Named colours keep hand-written worlds readable; anything else is "#rrggbb" or [r, g, b].
 NAMED_COLORS: dict[str, str] = {
-    "white": "#f2f2f2", "black": "#222222", "grey": "#8c8c8c", "gray": "#8c8c8c",
-    "light grey": "#c8c8c8", "dark grey": "#4d4d4d", "red": "#c0392b", "green": "#3f8f3f",
-    "blue": "#2e5c9e", "yellow": "#e8c547", "orange": "#e67e22", "brown": "#7b4f2c",
-    "beige": "#d9c7a3", "wood": "#a0703c", "silver": "#b8bcc2", "purple": "#7d4e9e",
-    "pink": "#e39bb0", "teal": "#2a8c8c", "cream": "#efe6cf",
+    "white": "#f2f2f2",
+    "black": "#222222",
+    "grey": "#8c8c8c",
+    "gray": "#8c8c8c",
+    "light grey": "#c8c8c8",
+    "dark grey": "#4d4d4d",
+    "red": "#c0392b",
+    "green": "#3f8f3f",
+    "blue": "#2e5c9e",
+    "yellow": "#e8c547",
+    "orange": "#e67e22",
+    "brown": "#7b4f2c",
+    "beige": "#d9c7a3",
+    "wood": "#a0703c",
+    "silver": "#b8bcc2",
+    "purple": "#7d4e9e",
+    "pink": "#e39bb0",
+    "teal": "#2a8c8c",
+    "cream": "#efe6cf",
 }
 
 SHAPES = ("box", "cylinder", "mesh")
@@ -170,7 +185,9 @@ def _polygon(value: Any, path: str) -> tuple[Point2, ...]:
     elif isinstance(value, list) and len(value) >= 3:
         points = tuple(_numbers(2)(p, f"{path}[{i}]") for i, p in enumerate(value))  # type: ignore[misc]
     else:
-        raise _Problem(path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}")
+        raise _Problem(
+            path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}"
+        )
     shape = Polygon(points)
     if not shape.is_valid or shape.area <= 0.0:
         raise _Problem(path, "polygon is degenerate or crosses itself")
@@ -186,7 +203,9 @@ def _color(value: Any, path: str) -> Color:
             except ValueError:
                 pass
         names = ", ".join(sorted(NAMED_COLORS))
-        raise _Problem(path, f"unknown colour {value!r}: use '#rrggbb', [r, g, b] 0-255 or one of {names}")
+        raise _Problem(
+            path, f"unknown colour {value!r}: use '#rrggbb', [r, g, b] 0-255 or one of {names}"
+        )
     rgb = _numbers(3)(value, path)
     if any(not 0.0 <= c <= 255.0 for c in rgb):
         raise _Problem(path, "colour components must be within 0-255")
@@ -223,28 +242,38 @@ class _Parser:
         defaults.done()
         tolerance = top.get("overlap_tolerance", _non_negative, 0.02)
         check_overlaps = top.get("check_overlaps", _flag, True)
-        notes = top.get("notes", lambda v, p: {str(k): str(x) for k, x in _Section(v, p).data.items()}, {})
-        areas = tuple(
-            self.area(a, f"areas[{i}]") for i, a in enumerate(top.get("areas", _list))
+        notes = top.get(
+            "notes", lambda v, p: {str(k): str(x) for k, x in _Section(v, p).data.items()}, {}
         )
+        areas = tuple(self.area(a, f"areas[{i}]") for i, a in enumerate(top.get("areas", _list)))
         walls = tuple(
             self.wall(w, f"walls[{i}]", wall_height, wall_thickness)
             for i, w in enumerate(top.get("walls", _list, []))
         )
         solids = tuple(
-            self.solid(o, f"{section}[{i}]", section.rstrip("s") if section == "objects" else "furniture")
+            self.solid(
+                o, f"{section}[{i}]", section.rstrip("s") if section == "objects" else "furniture"
+            )
             for section in ("furniture", "objects")
             for i, o in enumerate(top.get(section, _list, []))
         )
         spawn = tuple(
-            self.spawn(s, f"spawn_areas[{i}]") for i, s in enumerate(top.get("spawn_areas", _list, []))
+            self.spawn(s, f"spawn_areas[{i}]")
+            for i, s in enumerate(top.get("spawn_areas", _list, []))
         )
         top.done()
         if not areas:
             raise _Problem("areas", "a world needs at least one area")
         world = World(
-            name=name, description=description, areas=areas, walls=walls, solids=solids,
-            spawn_areas=spawn, wall_height=wall_height, source=str(self.path), notes=notes,
+            name=name,
+            description=description,
+            areas=areas,
+            walls=walls,
+            solids=solids,
+            spawn_areas=spawn,
+            wall_height=wall_height,
+            source=str(self.path),
+            notes=notes,
         )
         return world, tolerance, check_overlaps
 
@@ -262,7 +291,11 @@ class _Parser:
 
     def region(self, data: Any, path: str, area_id: str) -> Region:
         section = _Section(data, path)
-        region = Region(label=section.get("label", _text), polygon=section.get("polygon", _polygon), area_id=area_id)
+        region = Region(
+            label=section.get("label", _text),
+            polygon=section.get("polygon", _polygon),
+            area_id=area_id,
+        )
         section.done()
         return region
 
@@ -284,14 +317,21 @@ class _Parser:
         if wall.length <= 0.0:
             raise _Problem(path, "wall has zero length ('from' equals 'to')")
         spans = sorted((o.at - o.width / 2.0, o.at + o.width / 2.0) for o in wall.openings)
-        for (s0, s1), (t0, _) in zip(spans, spans[1:], strict=False):
+        for (_, s1), (t0, _) in itertools.pairwise(spans):
             if t0 < s1:
-                raise _Problem(path, f"openings overlap between {t0:.2f} m and {s1:.2f} m along the wall")
+                raise _Problem(
+                    path, f"openings overlap between {t0:.2f} m and {s1:.2f} m along the wall"
+                )
         for o in wall.openings:
             if o.at - o.width / 2.0 < 0.0 or o.at + o.width / 2.0 > wall.length:
-                raise _Problem(path, f"{o.kind} at {o.at} m (width {o.width} m) does not fit in the {wall.length:.2f} m wall")
+                raise _Problem(
+                    path,
+                    f"{o.kind} at {o.at} m (width {o.width} m) does not fit in the {wall.length:.2f} m wall",
+                )
             if o.sill + o.height > wall.height:
-                raise _Problem(path, f"{o.kind} at {o.at} m is taller than the wall ({wall.height} m)")
+                raise _Problem(
+                    path, f"{o.kind} at {o.at} m is taller than the wall ({wall.height} m)"
+                )
         return wall
 
     def opening(self, data: Any, path: str, kind: str) -> Opening:
@@ -324,20 +364,34 @@ class _Parser:
             if size is None:
                 size = _mesh_size(mesh, section.key_path("mesh"))
         elif mesh is not None:
-            raise _Problem(section.key_path("mesh"), f"'mesh' is only for shape 'mesh', not {shape!r}")
+            raise _Problem(
+                section.key_path("mesh"), f"'mesh' is only for shape 'mesh', not {shape!r}"
+            )
         if size is None:
             raise _Problem(path, "missing required key 'size'")
         if any(s <= 0.0 for s in size):
             raise _Problem(section.key_path("size"), f"sizes must be > 0, got {list(size)}")
         if shape == "cylinder" and not math.isclose(size[0], size[1], rel_tol=1e-6):
-            raise _Problem(section.key_path("size"), "a cylinder needs equal x and y sizes (its diameter)")
+            raise _Problem(
+                section.key_path("size"), "a cylinder needs equal x and y sizes (its diameter)"
+            )
         box = Box(x=x, y=y, yaw=math.radians(yaw_deg), z=z, size=size)
-        return Solid(id=instance_id, category=category.lower(), kind=kind, box=box, color=color,
-                     shape=shape, mesh=mesh, inside=inside)
+        return Solid(
+            id=instance_id,
+            category=category.lower(),
+            kind=kind,
+            box=box,
+            color=color,
+            shape=shape,
+            mesh=mesh,
+            inside=inside,
+        )
 
     def spawn(self, data: Any, path: str) -> SpawnArea:
         section = _Section(data, path)
-        spawn = SpawnArea(label=section.get("label", _text), polygon=section.get("polygon", _polygon))
+        spawn = SpawnArea(
+            label=section.get("label", _text), polygon=section.get("polygon", _polygon)
+        )
         section.done()
         return spawn
 
@@ -370,7 +424,10 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
             key = f"areas[{index}].regions[{r_index}]"
             _unique(labels, region.label.lower(), f"{key}.label", "region label")
             if not area.shape.buffer(tolerance).covers(region.shape):
-                raise _Problem(f"{key}.polygon", f"region {region.label!r} reaches outside its area {area.label!r}")
+                raise _Problem(
+                    f"{key}.polygon",
+                    f"region {region.label!r} reaches outside its area {area.label!r}",
+                )
     for i, a in enumerate(world.areas):
         for b in world.areas[i + 1 :]:
             if a.shape.buffer(-tolerance).intersects(b.shape.buffer(-tolerance)):
@@ -382,12 +439,20 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
         path = solid_paths[solid.id]
         _unique(instance_ids, solid.id, f"{path}.id", "instance id")
         if not footprint.covers(Point(solid.box.x, solid.box.y)):
-            raise _Problem(f"{path}.pose", f"{solid.id!r} at ({solid.box.x:g}, {solid.box.y:g}) is outside every area")
+            raise _Problem(
+                f"{path}.pose",
+                f"{solid.id!r} at ({solid.box.x:g}, {solid.box.y:g}) is outside every area",
+            )
         if solid.inside is not None and solid.inside not in world._solids_by_id:
-            raise _Problem(f"{path}.inside", f"{solid.id!r} is inside unknown instance {solid.inside!r}")
+            raise _Problem(
+                f"{path}.inside", f"{solid.id!r} is inside unknown instance {solid.inside!r}"
+            )
     for index, spawn in enumerate(world.spawn_areas):
         if not footprint.covers(spawn.shape):
-            raise _Problem(f"spawn_areas[{index}].polygon", f"spawn area {spawn.label!r} reaches outside every area")
+            raise _Problem(
+                f"spawn_areas[{index}].polygon",
+                f"spawn area {spawn.label!r} reaches outside every area",
+            )
     if check_overlaps:
         _check_overlaps(world, tolerance, solid_paths)
 
@@ -445,7 +510,9 @@ def world_path(name_or_path: str) -> Path:
     if builtin.is_file():
         return Path(str(builtin))
     names = ", ".join(sorted(builtin_world_names()))
-    raise WorldError(f"unknown world {name_or_path!r}: built-in worlds are {names}, 'ithor:<room>', or a .yaml path")
+    raise WorldError(
+        f"unknown world {name_or_path!r}: built-in worlds are {names}, 'ithor:<room>', or a .yaml path"
+    )
 
 
 def builtin_world_names() -> list[str]:

@@ -1,0 +1,41 @@
+"""The `nava3` command line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from nava3_bt import __version__
+from nava3_bt.errors import UserError
+from nava3_bt.sim_commands import add_sim_commands
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="nava3",
+        description="NavA3-BT: a behaviour-tree robot executive that understands a high-level request "
+        "and finds the object that fulfils it. Everything runs offline in the bundled simulated "
+        "office; see README.md.",
+    )
+    parser.add_argument("--version", action="version", version=f"nava3-bt {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    add_sim_commands(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except UserError as error:
+        # A user's mistake: one line naming the problem, no traceback.
+        print(f"nava3: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("nava3: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

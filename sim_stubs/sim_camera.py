@@ -1,0 +1,86 @@
+"""The simulated RGB-D camera: renders the world from the base's true pose.
+
+SIMULATION: frames carry ground-truth instance ids, which only sim perception may use.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from nava3_bt.drivers.camera import Camera, CameraIntrinsics, RGBDFrame
+from nava3_bt.sim_stubs.kinematic_base import KinematicBase
+from nava3_bt.sim_stubs.renderer import Renderer
+from nava3_bt.sim_stubs.scene import SceneGeometry
+
+from nava3_bt.clock import Clock
+from nava3_bt.frames import CameraMount, world_from_base
+
+
+@dataclass(frozen=True)
+class DepthNoise:
+    """D435-like depth error: sigma grows with z^2; random dropouts; a valid range."""
+
+    sigma_at_1m: float = 0.002  # m of standard deviation at 1 m, scaled by z^2
+    dropout: float = 0.01  # fraction of pixels with no depth
+    min_range: float = 0.1
+    max_range: float = 10.0
+    seed: int = 0
+
+
+class SimCamera(Camera):
+    """A `Camera` over the renderer, mounted on a simulated base."""
+
+    def __init__(
+        self,
+        *,
+        name: str = "sim_camera",
+        geometry: SceneGeometry,
+        base: KinematicBase,
+        clock: Clock,
+        intrinsics: CameraIntrinsics | None = None,
+        mount: CameraMount | None = None,
+        noise: DepthNoise | None = None,
+    ) -> None:
+        self.name = name
+        self._intrinsics = intrinsics or CameraIntrinsics.d435i_color_640x480()
+        self.mount = mount or CameraMount()
+        self._base_from_camera = self.mount.base_from_camera()
+        self._renderer = Renderer(geometry, self._intrinsics)
+        self._base = base
+        self._clock = clock
+        self._noise = noise
+        self._rng = np.random.default_rng(noise.seed) if noise is not None else None
+
+    @property
+    def intrinsics(self) -> CameraIntrinsics:
+        return self._intrinsics
+
+    def capture(self) -> RGBDFrame:
+        world_from_camera = world_from_base(self._base.true_pose()) @ self._base_from_camera
+        view = self._renderer.render(world_from_camera)
+        depth = view.depth
+        if self._noise is not None and self._rng is not None:
+            depth = self._noisy(depth, self._noise, self._rng)
+        return RGBDFrame(
+            rgb=view.rgb,
+            depth=depth,
+            intrinsics=self._intrinsics,
+            base_from_camera=self._base_from_camera.copy(),
+            timestamp=self._clock.now(),
+            instance_ids=view.instance_ids,
+        )
+
+    def close(self) -> None:
+        pass
+
+    @staticmethod
+    def _noisy(depth: np.ndarray, noise: DepthNoise, rng: np.random.Generator) -> np.ndarray:
+        noisy = depth + rng.standard_normal(depth.shape, dtype=np.float32) * (
+            noise.sigma_at_1m * depth * depth
+        )
+        invalid = (rng.random(depth.shape, dtype=np.float32) < noise.dropout) | ~(
+            (noisy >= noise.min_range) & (noisy <= noise.max_range)
+        )
+        noisy[invalid] = np.nan
+        return noisy.astype(np.float32)
