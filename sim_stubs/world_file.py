@@ -114,6 +114,14 @@ class _Section:
         self.seen.add(key)
         if key not in self.data:
             if default is ...:
+                # A typo of a required key is likelier than an omission: say so.
+                typo = difflib.get_close_matches(
+                    key, [k for k in self.data if k not in self.seen], n=1
+                )
+                if typo:
+                    raise _Problem(
+                        self.key_path(typo[0]), f"unknown key {typo[0]!r} (did you mean {key!r}?)"
+                    )
                 raise _Problem(self.path, f"missing required key {key!r}")
             return default
         return convert(self.data[key], self.key_path(key))
@@ -435,15 +443,15 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
     footprint = world.footprint.buffer(tolerance)
     solid_paths = _solid_paths(world)
     instance_ids: dict[str, str] = {}
-    for solid in world.solids:
-        path = solid_paths[solid.id]
+    all_ids = {s.id for s in world.solids}
+    for solid, path in zip(world.solids, solid_paths, strict=True):
         _unique(instance_ids, solid.id, f"{path}.id", "instance id")
         if not footprint.covers(Point(solid.box.x, solid.box.y)):
             raise _Problem(
                 f"{path}.pose",
                 f"{solid.id!r} at ({solid.box.x:g}, {solid.box.y:g}) is outside every area",
             )
-        if solid.inside is not None and solid.inside not in world._solids_by_id:
+        if solid.inside is not None and solid.inside not in all_ids:
             raise _Problem(
                 f"{path}.inside", f"{solid.id!r} is inside unknown instance {solid.inside!r}"
             )
@@ -463,20 +471,22 @@ def _unique(seen: dict[str, str], value: str, path: str, what: str) -> None:
     seen[value] = path
 
 
-def _solid_paths(world: World) -> dict[str, str]:
+def _solid_paths(world: World) -> list[str]:
+    """The key path of each solid in the file ("furniture[3]"), aligned with world.solids."""
     counters = {"furniture": 0, "object": 0}
-    paths: dict[str, str] = {}
+    paths: list[str] = []
     for solid in world.solids:
         section = "furniture" if solid.kind == "furniture" else "objects"
-        paths.setdefault(solid.id, f"{section}[{counters[solid.kind]}]")
+        paths.append(f"{section}[{counters[solid.kind]}]")
         counters[solid.kind] += 1
     return paths
 
 
-def _check_overlaps(world: World, tolerance: float, solid_paths: dict[str, str]) -> None:
+def _check_overlaps(world: World, tolerance: float, solid_paths: list[str]) -> None:
     """Solids may touch (a cup on a table) but not interpenetrate by more than `tolerance`."""
     boxes: list[tuple[str, str, Box, Polygon]] = [
-        (s.id, solid_paths[s.id], s.box, s.footprint()) for s in world.solids
+        (s.id, path, s.box, s.footprint())
+        for s, path in zip(world.solids, solid_paths, strict=True)
     ]
     boxes += [
         (f"wall {w.id!r}", f"walls[{i}]", b, b.footprint())
