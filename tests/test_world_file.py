@@ -183,7 +183,8 @@ def test_mesh_solids_load_and_missing_meshes_are_named(write_world, tmp_path: Pa
     o3d.io.write_triangle_mesh(str(tmp_path / "ball.ply"), mesh)
     text = ROOM_YAML.replace(
         "objects:\n",
-        "  - {id: ball, category: ball, shape: mesh, mesh: ball.ply, pose: [1.5, 2.0, 0], size: [0.4, 0.4, 0.4]}\nobjects:\n",
+        "  - {id: ball, category: ball, shape: mesh, mesh: ball.ply,"
+        " pose: [1.5, 2.0, 0], size: [0.4, 0.4, 0.4]}\nobjects:\n",
     )
     world = load_world_file(write_world(text))
     assert world.solid("ball").mesh == (tmp_path / "ball.ply").resolve()
