@@ -24,10 +24,9 @@ from functools import lru_cache
 from importlib import resources
 from typing import Any
 
+from nava3_bt.errors import WorldError
 from nava3_bt.sim_stubs.world import Area, Box, Solid, SpawnArea, Wall, World
 from nava3_bt.sim_stubs.world_file import _Problem, validate
-
-from nava3_bt.errors import WorldError
 
 WALL_THICKNESS = 0.1
 MIN_SIZE = 0.01  # m: flat wall-mounted things get a sliver of thickness

@@ -11,9 +11,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
 
 from nava3_bt.clock import Clock
+from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
 from nava3_bt.errors import UserError
 from nava3_bt.mapping.grid import OccupancyGrid
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
+
 from nava3_bt.drivers.camera import CameraIntrinsics
 from nava3_bt.sim_stubs.scene import SceneGeometry
 
@@ -73,7 +74,7 @@ class Renderer:
             self._inverse_lengths,
             t_hit,
             normals,
-            self.geometry.albedo[instances],
+            np.take(self.geometry.albedo, instances, axis=0),
         )
         depth = np.where(np.isfinite(t_hit), t_hit, np.nan).astype(np.float32)
         return RenderedView(

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import open3d as o3d
+
 from nava3_bt.sim_stubs.world import Box, Color, Solid, World
 
 FLOOR_COLOR: Color = (0.72, 0.68, 0.60)
@@ -82,9 +83,8 @@ class SceneGeometry:
 
     def instance_indices(self, geometry_ids: np.ndarray) -> np.ndarray:
         """Map open3d geometry ids (INVALID_ID for misses) to instance indices (0 for misses)."""
-        ids = geometry_ids.astype(np.int64)
-        ids[ids >= len(self.instance_of_geometry) - 1] = len(self.instance_of_geometry) - 1
-        return self.instance_of_geometry[ids]
+        last = len(self.instance_of_geometry) - 1  # the table's final entry is "nothing"
+        return np.take(self.instance_of_geometry, np.minimum(geometry_ids, last), axis=0)
 
 
 def box_mesh(box: Box) -> o3d.geometry.TriangleMesh:

@@ -15,6 +15,10 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from shapely.geometry import Point, Polygon
+from shapely.strtree import STRtree
+
+from nava3_bt.errors import WorldError
 from nava3_bt.sim_stubs.world import (
     Area,
     Box,
@@ -27,10 +31,6 @@ from nava3_bt.sim_stubs.world import (
     Wall,
     World,
 )
-from shapely.geometry import Point, Polygon
-from shapely.strtree import STRtree
-
-from nava3_bt.errors import WorldError
 
 # Named colours keep hand-written worlds readable; anything else is "#rrggbb" or [r, g, b].
 NAMED_COLORS: dict[str, str] = {

@@ -5,13 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from nava3_bt.sim_stubs.scene import SceneGeometry
-from nava3_bt.sim_stubs.world import World
 
 from nava3_bt.mapping.annotate import LabelledRegion, annotate_global_view
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.mapping.map_directory import MapBundle
 from nava3_bt.mapping.raycast_views import occupancy_from_scene, polygon_mask, render_topdown
+from nava3_bt.sim_stubs.scene import SceneGeometry
+from nava3_bt.sim_stubs.world import World
 
 
 @dataclass(frozen=True)

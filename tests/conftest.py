@@ -7,6 +7,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+
 from nava3_bt.sim_stubs.world import World
 from nava3_bt.sim_stubs.world_file import load_world_file
 

@@ -4,9 +4,9 @@ import math
 
 import numpy as np
 import pytest
+
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.drivers.camera import CameraIntrinsics
-
 from nava3_bt.frames import CameraMount, backproject, transform_points, world_from_base
 
 

@@ -6,12 +6,12 @@ import json
 from importlib import resources
 
 import pytest
-from nava3_bt.sim_stubs.ithor import ithor_scene_names, load_ithor_world
-from nava3_bt.sim_stubs.scene import SceneGeometry
-from nava3_bt.sim_stubs.world_file import load_world
 from shapely.geometry import Point
 
 from nava3_bt.errors import WorldError
+from nava3_bt.sim_stubs.ithor import ithor_scene_names, load_ithor_world
+from nava3_bt.sim_stubs.scene import SceneGeometry
+from nava3_bt.sim_stubs.world_file import load_world
 
 ROOMS = ["FloorPlan1", "FloorPlan205", "FloorPlan311", "FloorPlan428"]
 

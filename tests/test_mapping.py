@@ -8,11 +8,11 @@ import cv2
 import numpy as np
 import pytest
 import yaml
-from nava3_bt.sim_stubs.world_map import MapSettings, build_map
 
 from nava3_bt.errors import MapError
 from nava3_bt.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridFrame
 from nava3_bt.mapping.map_directory import read_map_directory, write_map_directory
+from nava3_bt.sim_stubs.world_map import MapSettings, build_map
 
 
 @pytest.fixture

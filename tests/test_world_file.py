@@ -6,9 +6,9 @@ import re
 from pathlib import Path
 
 import pytest
-from nava3_bt.sim_stubs.world_file import load_world, load_world_file
 
 from nava3_bt.errors import WorldError
+from nava3_bt.sim_stubs.world_file import load_world, load_world_file
 from tests.conftest import ROOM_YAML
 
 PAPER_AREAS = {"Meeting Room A", "Meeting Room B", "Tea Room", "Workstation", "Balcony"}

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Set up NavA3-BT on a fresh Debian/Ubuntu machine: the system libraries open3d needs,
+# a virtual environment in .venv, and the project with its test tools. Safe to rerun.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+SYSTEM_PACKAGES=(libusb-1.0-0 libgomp1)  # `import open3d` fails without libusb-1.0
+missing=()
+for package in "${SYSTEM_PACKAGES[@]}"; do
+  dpkg -s "$package" >/dev/null 2>&1 || missing+=("$package")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  echo "setup: installing system packages: ${missing[*]}"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+PYTHON="${PYTHON:-python3}"
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv with $($PYTHON --version)"
+  "$PYTHON" -m venv .venv
+fi
+echo "setup: installing nava3-bt and its dependencies into .venv"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
+.venv/bin/python -c "import open3d, py_trees, cv2, can, yaml, nava3_bt.sim_stubs.world_file" \
+  || { echo "setup: the installed packages do not import; see the errors above" >&2; exit 1; }
+echo "setup: done (.venv/bin/nava3 --help)"
