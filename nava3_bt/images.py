@@ -11,11 +11,12 @@ import numpy as np
 from nava3_bt.errors import UserError
 
 
-def colorize_depth(depth: np.ndarray, max_depth: float | None = None) -> np.ndarray:
-    """Turbo-coloured depth (near = blue, far = red); invalid pixels black. RGB uint8."""
+def colorize_depth(depth: np.ndarray) -> np.ndarray:
+    """Turbo-coloured depth, nearest (1st percentile) blue to farthest (99th) red; invalid
+    pixels black. RGB uint8."""
     valid = np.isfinite(depth) & (depth > 0)
-    top = max_depth or (float(np.percentile(depth[valid], 99)) if valid.any() else 1.0)
-    scaled = np.clip(np.where(valid, depth, 0.0) / max(top, 1e-6), 0.0, 1.0)
+    near, far = np.percentile(depth[valid], (1, 99)) if valid.any() else (0.0, 1.0)
+    scaled = np.clip((np.where(valid, depth, near) - near) / max(far - near, 1e-6), 0.0, 1.0)
     bgr = cv2.applyColorMap((scaled * 255).astype(np.uint8), cv2.COLORMAP_TURBO)
     bgr[~valid] = 0
     return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)

@@ -190,3 +190,13 @@ def test_mesh_solids_load_and_missing_meshes_are_named(write_world, tmp_path: Pa
     assert world.solid("ball").mesh == (tmp_path / "ball.ply").resolve()
     message = _error(write_world, text.replace("mesh: ball.ply", "mesh: nowhere.ply"))
     assert "furniture[1].mesh" in message and "mesh file 'nowhere.ply' not found" in message
+
+
+def test_inside_allows_a_container_overlap_and_check_overlaps_can_be_off(write_world) -> None:
+    box = "  - {id: crate2, category: crate, pose: [4.2, 2.0, 0], size: [0.4, 0.4, 0.4], inside: crate}\nobjects:\n"
+    world = load_world_file(write_world(ROOM_YAML.replace("objects:\n", box)))
+    assert world.solid("crate2").inside == "crate"
+    clash = box.replace(", inside: crate", "")
+    assert "overlap" in _error(write_world, ROOM_YAML.replace("objects:\n", clash))
+    relaxed = "check_overlaps: false\n" + ROOM_YAML.replace("objects:\n", clash)
+    assert load_world_file(write_world(relaxed)).solid("crate2").inside is None
