@@ -5,7 +5,8 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import dataclass, field
-from types import TracebackType
+
+from nava3_bt.drivers.closeable import Closeable
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class BaseHealth:
         return not (self.estop or self.collided or self.stale or self.faults)
 
 
-class Base(abc.ABC):
+class Base(Closeable):
     """Abstract mobile base (python-can's BusABC is the model: one interface, many backends).
 
     Implementations own safety at their level: velocity and acceleration limits, a command
@@ -72,18 +73,3 @@ class Base(abc.ABC):
     @abc.abstractmethod
     def health(self) -> BaseHealth:
         """E-stop, faults, collisions and staleness of the base's feedback."""
-
-    @abc.abstractmethod
-    def close(self) -> None:
-        """Stop the base and release its transport; safe to call twice."""
-
-    def __enter__(self) -> Base:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
-from types import TracebackType
 
 import numpy as np
+
+from nava3_bt.drivers.closeable import Closeable
 
 
 @dataclass(frozen=True)
@@ -50,7 +51,7 @@ class RGBDFrame:
         return np.isfinite(self.depth) & (self.depth > 0.0)
 
 
-class Camera(abc.ABC):
+class Camera(Closeable):
     """Abstract RGB-D camera."""
 
     @property
@@ -61,18 +62,3 @@ class Camera(abc.ABC):
     @abc.abstractmethod
     def capture(self) -> RGBDFrame:
         """Return the latest aligned frame."""
-
-    @abc.abstractmethod
-    def close(self) -> None:
-        """Release the device; safe to call twice."""
-
-    def __enter__(self) -> Camera:
-        return self
-
-    def __exit__(
-        self,
-        exc_type: type[BaseException] | None,
-        exc: BaseException | None,
-        tb: TracebackType | None,
-    ) -> None:
-        self.close()
