@@ -4,6 +4,8 @@
 
 Targets (issue 2): render 640x480 RGB + depth + instance ids <= 80 ms per frame on one
 core (the ray cast alone is reported too), world build <= 2 s, one sim step <= 1 ms.
+For a strict one-core figure run it under `taskset -c 0`: with open3d at one thread numpy
+and the OS may still use the second core.
 Figures are per item (median and 90th percentile over repeats); nothing here is a test.
 """
 
@@ -74,7 +76,8 @@ def main() -> None:
     poses = _spawn_poses(world, args.frames, seed=1)
     renderer = Renderer(sim.geometry, sim.robot.intrinsics)
     mount = sim.robot.mount.base_from_camera()
-    for threads, label in ((1, "1 core"), (0, f"all cores ({os.cpu_count()})")):
+    usable = len(os.sched_getaffinity(0))
+    for threads, label in ((1, "open3d 1 thread"), (0, f"open3d all threads, {usable} CPU(s)")):
         renders, casts = [], []
         renderer.render(world_from_base(poses[0]) @ mount, threads=threads)  # warm the BVH
         for pose in poses:
@@ -89,7 +92,7 @@ def main() -> None:
         rows.append(
             (f"render 640x480 RGB+depth+ids, {label}", *_stats(renders), TARGETS_MS["render"])
         )
-        rows.append((f"  of which open3d ray cast, {label}", *_stats(casts), None))
+        rows.append((f"  of which the ray cast, {label}", *_stats(casts), None))
 
     steps = []
     base = sim.base
@@ -104,7 +107,8 @@ def main() -> None:
 
     print(
         f"nava3 sim benchmark: world {world.name!r}, {len(sim.geometry.instances) - 1} instances, "
-        f"{os.cpu_count()} CPUs, open3d {o3d.__version__}"
+        f"{usable} of {os.cpu_count()} CPUs usable (pin with `taskset -c 0` for one core), "
+        f"open3d {o3d.__version__}"
     )
     print(f"{'item':58} {'median ms':>10} {'p90 ms':>9} {'target ms':>10} {'median/target':>14}")
     for name, median, p90, target in rows:

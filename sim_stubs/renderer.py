@@ -21,6 +21,8 @@ LIGHT_DIRECTION = (np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9
 TEXTURE_CELL = 0.025  # metres: the size of the texture speckles
 TEXTURE_AMPLITUDE = 0.035
 HASH_WEIGHTS = np.array([12.9898, 78.233, 37.719], dtype=np.float32)
+LEVELS = 128  # quantised intensities in the colour table
+MAX_INTENSITY = 1.1  # ambient + light + headlight + speckle peak
 
 
 @dataclass(frozen=True)
@@ -53,12 +55,17 @@ class Renderer:
         )
         self._inverse_lengths = (1.0 / np.linalg.norm(self._directions, axis=1)).astype(np.float32)
         self._rays = np.empty((self._directions.shape[0], 6), dtype=np.float32)
+        # A contiguous copy of the world-frame directions: shading reads it column-wise
+        # several times, and strided access to the ray buffer costs several ms a frame.
+        self._world_directions = np.empty_like(self._directions)
+        self._palette = palette_for(geometry.albedo)
 
     def render(self, world_from_camera: np.ndarray, threads: int = 0) -> RenderedView:
         """One view from a camera pose; `threads` 0 lets open3d use every core."""
         rotation = world_from_camera[:3, :3].astype(np.float32)
-        directions = self._rays[:, 3:]
+        directions = self._world_directions
         np.matmul(self._directions, rotation.T, out=directions)
+        self._rays[:, 3:] = directions
         self._rays[:, :3] = world_from_camera[:3, 3]
         hits = self.geometry.scene.cast_rays(
             o3d.core.Tensor.from_numpy(self._rays), nthreads=threads
@@ -74,7 +81,8 @@ class Renderer:
             self._inverse_lengths,
             t_hit,
             normals,
-            np.take(self.geometry.albedo, instances, axis=0),
+            instances,
+            self._palette,
         )
         depth = np.where(np.isfinite(t_hit), t_hit, np.nan).astype(np.float32)
         return RenderedView(
@@ -84,20 +92,31 @@ class Renderer:
         )
 
 
+def palette_for(albedo: np.ndarray) -> np.ndarray:
+    """(instances * LEVELS, 3) uint8: each instance's albedo at every quantised intensity.
+
+    Shading then ends in one table lookup per pixel instead of float colour arithmetic,
+    which keeps a frame's shading well below the ray cast's cost.
+    """
+    levels = np.linspace(0.0, MAX_INTENSITY, LEVELS, dtype=np.float32)
+    table = albedo[:, None, :] * levels[None, :, None]
+    return (np.clip(table, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8).reshape(-1, 3)
+
+
 def shade(
     origin: np.ndarray,
     directions: np.ndarray,
     inverse_lengths: np.ndarray,
     t_hit: np.ndarray,
     normals: np.ndarray,
-    albedo: np.ndarray,
+    instances: np.ndarray,
+    palette: np.ndarray,
 ) -> np.ndarray:
-    """Per-ray colour (N, 3) uint8 from hit geometry; misses come out black.
+    """Per-ray colour (N, 3) uint8 from hit geometry; misses (instance 0) come out black.
 
     float32 throughout: this runs on every pixel of every frame.
     """
-    hit = np.isfinite(t_hit)
-    t = np.where(hit, t_hit, np.float32(0.0))
+    t = np.where(np.isfinite(t_hit), t_hit, np.float32(0.0))
     facing = np.einsum("ij,ij->i", normals, directions) * inverse_lengths
     # Normals follow triangle winding; flip those facing away so the light sees the front.
     lambert = (normals @ LIGHT_DIRECTION) * -np.sign(facing)
@@ -111,7 +130,6 @@ def shade(
     speckle = np.sin(phase) * np.float32(43758.5453)
     speckle -= np.floor(speckle)
     intensity += (speckle - np.float32(0.5)) * np.float32(2.0 * TEXTURE_AMPLITUDE)
-    color = albedo * intensity[:, None]
-    color[~hit] = 0.0
-    np.clip(color, 0.0, 1.0, out=color)
-    return (color * np.float32(255.0) + np.float32(0.5)).astype(np.uint8)
+    level = (intensity * np.float32((LEVELS - 1) / MAX_INTENSITY)).astype(np.int32)
+    np.clip(level, 0, LEVELS - 1, out=level)
+    return np.take(palette, instances * LEVELS + level, axis=0)
