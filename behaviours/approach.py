@@ -1,0 +1,79 @@
+"""Approach: drive to a stand-off pose facing the target with line of sight, within 1 m."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.motion import PathDrive
+from nava3_bt.path_following import turn_towards
+
+
+class Approach(MissionLeaf):
+    READS = ("target_position",)
+    WRITES = ()
+
+    def initialise(self) -> None:
+        ctx = self.context
+        self._target = self.bb.target_position
+        self._goal = self._standoff(self._target)
+        self._drive = None
+        self._facing = False
+        if self._goal is not None:
+            self._drive = PathDrive(
+                base=ctx.base,
+                planner=ctx.planner,
+                compute=ctx.compute,
+                clock=ctx.clock,
+                max_replans=ctx.settings.max_replans,
+            )
+            self._drive.start(self._goal)
+
+    def _standoff(self, target: tuple[float, float]) -> tuple[float, float] | None:
+        """The reachable free point nearest the robot, `standoff` m from the target, in sight of it."""
+        ctx = self.context
+        pose = ctx.base.pose()
+        here = (pose.x, pose.y)
+        radius = ctx.settings.standoff
+        candidates = []
+        for r in (radius, radius + 0.1, radius - 0.1, radius + 0.2):
+            for angle in np.linspace(-math.pi, math.pi, 48, endpoint=False):
+                point = (target[0] + r * math.cos(angle), target[1] + r * math.sin(angle))
+                if ctx.planner.reachable(here, point) and ctx.planner.line_of_sight(
+                    point, target, ignore_radius=0.35
+                ):
+                    candidates.append((math.dist(point, here), point))
+            if candidates:
+                break
+        return min(candidates)[1] if candidates else None
+
+    def update(self) -> Status:
+        if self._drive is None:
+            return self.fail(
+                f"no reachable stand-off pose near the target at ({self._target[0]:.2f}, {self._target[1]:.2f})"
+            )
+        if not self._facing:
+            outcome = self._drive.poll()
+            self.feedback_message = f"approaching: {outcome.reason}"
+            if outcome.status != Status.SUCCESS:
+                return (
+                    outcome.status
+                    if outcome.status == Status.RUNNING
+                    else self.fail(outcome.reason)
+                )
+            self._facing = True
+        turn = turn_towards(self.context.base.pose(), self._target)
+        if turn is not None:
+            self.context.base.set_velocity(0.0, turn)
+            self.feedback_message = "turning to face the target"
+            return Status.RUNNING
+        self.context.base.stop()
+        self.feedback_message = "at the target"
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_drive", None) is not None:
+            self._drive.cancel()
+        self.context.base.stop()

@@ -1,0 +1,109 @@
+"""After a scan without the target: continue in the region (at a point the Pointing-VLM picks
+on the local map) or switch to the next region (the Reasoning-VLM decides)."""
+
+from __future__ import annotations
+
+from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.models.executor import ModelCall
+from nava3_bt.models.interfaces import ExplorationRecord
+from nava3_bt.models.point_parsing import parse_points
+
+
+class DecideContinueOrSwitch(MissionLeaf):
+    READS = ("goal", "region", "waypoint", "region_waypoints_left")
+    WRITES = ("history", "switch_region")
+
+    def initialise(self) -> None:
+        ctx = self.context
+        region = self.bb.region
+        self.bb.history = [
+            *self.bb.history,
+            ExplorationRecord(region.label, tuple(self.bb.waypoint), "not seen"),
+        ]
+        visited = tuple(h.waypoint for h in self.bb.history if h.region == region.label)
+        view = ctx.local_view(visited, region)
+        self._call: ModelCall | None = ctx.models.submit(
+            ctx.reasoner.name,
+            "decide",
+            f"{self.bb.goal.target_object} in {region.label}?",
+            ctx.reasoner.decide,
+            self.bb.goal,
+            region.label,
+            list(self.bb.history),
+            view,
+            self.bb.region_waypoints_left,
+        )
+
+    def update(self) -> Status:
+        if self._call is None or not self._call.done():
+            return Status.RUNNING
+        call, self._call = self._call, None
+        try:
+            decision = call.result()
+        except Exception as exc:
+            decision = None
+            self.feedback_message = f"decision failed ({exc}); switching region"
+        switch = (
+            decision is None or decision.action != "continue" or self.bb.region_waypoints_left <= 0
+        )
+        self.bb.switch_region = switch
+        if decision is not None:
+            self.feedback_message = f"{'switch' if switch else 'continue'}: {decision.rationale}"
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_call", None) is not None:
+            self._call.cancel()
+
+
+class PickExplorationPoint(MissionLeaf):
+    """On "continue": the Pointing-VLM picks the next exploration point on the local map.
+    Unusable answers leave no point, and a random waypoint is sampled instead."""
+
+    READS = ("goal", "region", "history", "switch_region")
+    WRITES = ("planned_point",)
+
+    def initialise(self) -> None:
+        ctx = self.context
+        self._call = None
+        self._view = None
+        if self.bb.switch_region:
+            return
+        region = self.bb.region
+        visited = tuple(h.waypoint for h in self.bb.history if h.region == region.label)
+        self._view = ctx.local_view(visited, region)
+        if self._view is not None:
+            self._call = ctx.models.submit(
+                ctx.pointer.name,
+                "exploration_point",
+                self.bb.goal.target_object,
+                ctx.pointer.exploration_point,
+                self._view,
+                self.bb.goal.target_object,
+            )
+
+    def update(self) -> Status:
+        if self._call is None:
+            return Status.SUCCESS
+        if not self._call.done():
+            return Status.RUNNING
+        call, self._call = self._call, None
+        height, width = self._view.image.shape[:2]
+        try:
+            parsed = parse_points(call.result(), width, height, self.context.pointer.convention)
+        except Exception as exc:
+            self.feedback_message = f"no usable exploration point ({exc})"
+            return Status.SUCCESS
+        if parsed.points:
+            col, row = parsed.points[0]
+            point = self._view.to_world(col, row)
+            planner = self.context.planner
+            pose = self.context.base.pose()
+            if planner.reachable((pose.x, pose.y), point):
+                self.bb.planned_point = point
+                self.feedback_message = f"next exploration point ({point[0]:.2f}, {point[1]:.2f})"
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID and getattr(self, "_call", None) is not None:
+            self._call.cancel()

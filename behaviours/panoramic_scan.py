@@ -1,0 +1,68 @@
+"""PanoramicScan: turn on the spot in equal steps over 360 degrees, one RGB-D frame per step."""
+
+from __future__ import annotations
+
+import math
+
+from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.drivers.base import wrap_angle
+from nava3_bt.models.executor import ModelCall
+from nava3_bt.observations import ScanView
+
+TURN_RATE = 0.8  # rad/s
+HEADING_TOLERANCE = 0.04  # rad
+SETTLE_SECONDS = 0.2  # let the base come to rest before a capture
+
+
+class PanoramicScan(MissionLeaf):
+    WRITES = ("scan",)
+
+    def initialise(self) -> None:
+        start = self.context.base.pose().yaw
+        count = self.context.settings.views_per_scan
+        self._headings = [wrap_angle(start + 2.0 * math.pi * k / count) for k in range(count)]
+        self._views: list[ScanView] = []
+        self._capture: ModelCall | None = None
+        self._capture_pose = None
+        self._settle_until: float | None = None
+
+    def update(self) -> Status:
+        ctx = self.context
+        if self._capture is not None:
+            if not self._capture.done():
+                return Status.RUNNING
+            call, self._capture = self._capture, None
+            try:
+                frame = call.result()
+            except Exception as exc:
+                return self.fail(f"camera capture failed: {exc}")
+            self._views.append(ScanView(frame=frame, pose=self._capture_pose))
+            if len(self._views) == len(self._headings):
+                self.bb.scan = self._views
+                self.feedback_message = f"captured {len(self._views)} views"
+                return Status.SUCCESS
+        target = self._headings[len(self._views)]
+        pose = ctx.base.pose()
+        error = wrap_angle(target - pose.yaw)
+        if abs(error) > HEADING_TOLERANCE:
+            ctx.base.set_velocity(0.0, math.copysign(min(TURN_RATE, 2.0 * abs(error) + 0.1), error))
+            self._settle_until = None
+            self.feedback_message = f"turning to view {len(self._views) + 1}/{len(self._headings)}"
+            return Status.RUNNING
+        ctx.base.stop()
+        now = ctx.clock.now()
+        if self._settle_until is None:
+            self._settle_until = now + SETTLE_SECONDS
+        if now < self._settle_until:
+            return Status.RUNNING
+        self._capture_pose = ctx.base.pose()  # the pose at capture time, for projection
+        self._capture = ctx.compute.submit(
+            "camera", "capture", f"view {len(self._views) + 1}", ctx.camera.capture
+        )
+        return Status.RUNNING
+
+    def terminate(self, new_status: Status) -> None:
+        if new_status == Status.INVALID:
+            if getattr(self, "_capture", None) is not None:
+                self._capture.cancel()
+            self.context.base.stop()

@@ -1,0 +1,55 @@
+"""ProjectToWorld: pointed pixels -> one world point (the paper's back-projection)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.frames import backproject, transform_points, world_from_base
+
+DEPTH_WINDOW = 7  # px: half-size of the window the depth is read in (holes are common)
+
+
+def robust_depth(depth: np.ndarray, u: float, v: float, window: int = DEPTH_WINDOW) -> float | None:
+    """Median of the valid depths around (u, v); None if the window has none."""
+    height, width = depth.shape
+    col, row = round(u), round(v)
+    patch = depth[
+        max(0, row - window) : min(height, row + window + 1),
+        max(0, col - window) : min(width, col + window + 1),
+    ]
+    valid = patch[np.isfinite(patch) & (patch > 0.0)]
+    return float(np.median(valid)) if valid.size else None
+
+
+class ProjectToWorld(MissionLeaf):
+    """Average the points, read depth robustly there, and go pixel -> camera -> robot -> world
+    with the camera mount and the base pose at capture time."""
+
+    READS = ("detection",)
+    WRITES = ("target_position",)
+
+    def update(self) -> Status:
+        detection = self.bb.detection
+        frame, pose = detection.view.frame, detection.view.pose
+        u, v = np.mean(np.asarray(detection.points), axis=0)
+        depths = [
+            d
+            for p in detection.points
+            if (d := robust_depth(frame.depth, *p, window=2)) is not None
+        ]
+        centre = robust_depth(frame.depth, u, v)
+        # The mean of points on a thin or hollow object can fall on the background: then
+        # trust the median depth at the points themselves.
+        depth = centre
+        if depths and (centre is None or centre > float(np.median(depths)) + 0.3):
+            depth = float(np.median(depths))
+        if depth is None:
+            return self.fail("no valid depth at the pointed target")
+        in_camera = backproject(float(u), float(v), depth, frame.intrinsics)
+        in_world = transform_points(world_from_base(pose) @ frame.base_from_camera, in_camera)
+        self.bb.target_position = (float(in_world[0]), float(in_world[1]))
+        self.feedback_message = (
+            f"target at ({in_world[0]:.2f}, {in_world[1]:.2f}), {depth:.2f} m away"
+        )
+        return Status.SUCCESS

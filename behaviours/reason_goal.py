@@ -1,0 +1,48 @@
+"""ReasonGoal: the global policy's Reasoning-VLM call."""
+
+from __future__ import annotations
+
+from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.models.executor import ModelCall
+
+
+class ReasonGoal(MissionLeaf):
+    """Ask the Reasoning-VLM for the target object, the pointing query and ranked regions."""
+
+    READS = ("instruction",)
+    WRITES = ("goal",)
+
+    def initialise(self) -> None:
+        ctx = self.context
+        instruction = self.bb.instruction
+        self._call: ModelCall | None = ctx.models.submit(
+            ctx.reasoner.name,
+            "infer_goal",
+            instruction,
+            ctx.reasoner.infer_goal,
+            instruction,
+            ctx.regions,
+            ctx.global_view,
+        )
+        self.feedback_message = "reasoning about the instruction"
+
+    def update(self) -> Status:
+        if self._call is None or not self._call.done():
+            return Status.RUNNING
+        call, self._call = self._call, None
+        try:
+            goal = call.result()
+        except Exception as exc:
+            return self.fail(f"reasoning failed: {exc}")
+        if not goal.ranked_regions:
+            return self.fail(f"the reasoner named no region to search for {goal.target_object}")
+        self.bb.goal = goal
+        self.feedback_message = (
+            f"target {goal.target_object!r}; regions {', '.join(goal.ranked_regions[:3])}"
+        )
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        if getattr(self, "_call", None) is not None and new_status == Status.INVALID:
+            self._call.cancel()
+            self._call = None

@@ -1,0 +1,79 @@
+"""What the leaves of a mission share: drivers, models, the map, settings."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nava3_bt.clock import Clock
+from nava3_bt.drivers.base import Base
+from nava3_bt.drivers.camera import Camera
+from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
+from nava3_bt.models.executor import ModelExecutor
+from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
+from nava3_bt.planning import GridPlanner
+
+
+@dataclass(frozen=True)
+class MissionSettings:
+    views_per_scan: int = 6  # panorama: 360 degrees in this many views
+    waypoints_per_region: int = 2  # waypoints explored in a region before switching
+    point_retries: int = 1  # extra tries when the Pointing-VLM's reply is unreadable
+    standoff: float = 0.7  # m between the robot and the target point when approaching
+    success_radius: float = 1.0  # m: NavA3's success distance
+    mission_timeout: float = 900.0  # s of mission clock
+    max_replans: int = 3  # replans after being blocked before a path counts as blocked
+    local_view_radius: float = 4.0  # m of map around the robot in the local view
+    seed: int = 0
+
+
+@dataclass
+class MissionContext:
+    """Dependencies injected into every leaf (py_trees leaves take them as keywords)."""
+
+    base: Base
+    camera: Camera
+    reasoner: ReasoningModel
+    pointer: PointingModel
+    models: ModelExecutor  # model calls, with any injected latency
+    compute: ModelExecutor  # planning and frame capture, off the tick thread
+    clock: Clock
+    grid: OccupancyGrid
+    planner: GridPlanner
+    regions: list[RegionOption]
+    global_view: np.ndarray | None
+    topdown: np.ndarray | None = None
+    topdown_frame: GridFrame | None = None
+    settings: MissionSettings = field(default_factory=MissionSettings)
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+
+    def region(self, label: str) -> RegionOption | None:
+        return next((r for r in self.regions if r.label == label), None)
+
+    def local_view(
+        self, visited: tuple[tuple[float, float], ...], region: RegionOption | None
+    ) -> LocalView | None:
+        """The unannotated top-down map around the robot, as the local policy sees it."""
+        if self.topdown is None or self.topdown_frame is None:
+            return None
+        pose = self.base.pose()
+        frame, radius = self.topdown_frame, self.settings.local_view_radius
+        height = self.topdown.shape[0]
+        col0 = max(0, int((pose.x - radius - frame.origin_x) / frame.resolution))
+        col1 = min(frame.width, int((pose.x + radius - frame.origin_x) / frame.resolution))
+        row_low = max(0, int((pose.y - radius - frame.origin_y) / frame.resolution))
+        row_high = min(frame.height, int((pose.y + radius - frame.origin_y) / frame.resolution))
+        image = self.topdown[height - row_high : height - row_low, col0:col1]
+        origin = (
+            frame.origin_x + col0 * frame.resolution,
+            frame.origin_y + row_low * frame.resolution,
+        )
+        return LocalView(
+            image=image,
+            origin=origin,
+            resolution=frame.resolution,
+            robot=(pose.x, pose.y),
+            visited=visited,
+            region_polygon=region.polygon if region else (),
+        )

@@ -1,0 +1,104 @@
+"""Model calls off the tick thread: submit in initialise(), poll in update(), cancel in terminate().
+
+Worker threads never touch the blackboard; they return values that update() writes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import threading
+import time
+from collections.abc import Callable
+from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class CallRecord:
+    """One model call as a report shows it: which model, what it was asked, what it said."""
+
+    model: str
+    method: str
+    prompt: str
+    reply: str = ""
+    error: str = ""
+    seconds: float = 0.0
+
+
+@dataclass
+class ModelCall:
+    future: Future
+    record: CallRecord
+    cancelled: threading.Event = field(default_factory=threading.Event)
+
+    def done(self) -> bool:
+        return self.future.done()
+
+    def result(self) -> Any:
+        return self.future.result()
+
+    def cancel(self) -> None:
+        self.cancelled.set()
+        self.future.cancel()
+
+
+class ModelExecutor:
+    """A small thread pool for model calls, with optional injected latency (a slow remote VLM)."""
+
+    def __init__(self, latency: float = 0.0, workers: int = 2) -> None:
+        self.latency = latency
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="nava3-model")
+        self.records: list[CallRecord] = []
+        self._outstanding: set[Future] = set()
+        self._lock = threading.Lock()
+
+    def submit(
+        self, model: str, method: str, prompt: str, fn: Callable[..., Any], *args: Any
+    ) -> ModelCall:
+        record = CallRecord(model=model, method=method, prompt=prompt)
+        cancelled = threading.Event()
+
+        def run() -> Any:
+            start = time.monotonic()
+            try:
+                if self.latency > 0.0:
+                    # Wait like a remote model would, but give up early when cancelled.
+                    cancelled.wait(self.latency)
+                if cancelled.is_set():
+                    raise CancelledCall(f"{model}.{method} cancelled")
+                value = fn(*args)
+                record.reply = value if isinstance(value, str) else repr(value)
+                return value
+            except Exception as exc:
+                record.error = f"{type(exc).__name__}: {exc}"
+                raise
+            finally:
+                record.seconds = time.monotonic() - start
+
+        future = self._pool.submit(run)
+        with self._lock:
+            self.records.append(record)
+            self._outstanding.add(future)
+        return ModelCall(future=future, record=record, cancelled=cancelled)
+
+    def pending(self) -> bool:
+        """Whether any call is still queued or running."""
+        with self._lock:
+            self._outstanding = {f for f in self._outstanding if not f.done()}
+            return bool(self._outstanding)
+
+    def wait_idle(self, timeout: float | None = None) -> None:
+        """Block until no call is outstanding (the sim runner freezes sim time meanwhile)."""
+        with self._lock:
+            futures = list(self._outstanding)
+        for future in futures:
+            with contextlib.suppress(Exception):  # cancelled or timed out: the leaf handles it
+                future.exception(timeout=timeout)
+
+    def shutdown(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)
+
+
+class CancelledCall(RuntimeError):
+    """A model call cancelled before it ran (its leaf was pre-empted)."""

@@ -1,0 +1,64 @@
+"""Plain-text handling of instructions: content words, stems, spatial qualifiers."""
+
+from __future__ import annotations
+
+import re
+
+# Function words and request verbs: they say nothing about which object is wanted.
+_STOPWORD_TEXT = """a an the i me my we our you your it its this that these those to of for in on at by
+with and or but so please could would can will shall should may might must want wants wanted
+need needs like get go find bring give help let lets some any is are was were be been am do does
+did have has had there here just really very much also now then up out off"""
+STOPWORDS = frozenset(_STOPWORD_TEXT.split())
+# "a cup of coffee" means coffee: the measure noun is not the thing wanted.
+MEASURE = re.compile(
+    r"\b(?:a|one|some)?\s*(?:cup|glass|bottle|bowl|piece|slice|bit|mug|plate|can)s?\s+of\b"
+)
+SPATIAL = re.compile(
+    r"\b(?P<phrase>(?:(?:on|at|in|to)\s+the\s+(?:left|right|far|near|back|front)(?:\s+(?:side|end|corner|part))?\s+of"
+    r"|to\s+the\s+(?:left|right)\s+of|in\s+front\s+of|behind|next\s+to|beside|by|near|close\s+to|opposite"
+    r"|on\s+top\s+of|under|in|on|inside)\s+(?:the\s+)?[a-z][a-z ]*?)(?=$|[,.;!?]|\s+(?:and|so|because|please)\b)"
+)
+
+
+def stem(word: str) -> str:
+    """A deliberately crude stemmer: enough to match plurals and verb forms."""
+    for suffix, replacement in (
+        ("ies", "y"),
+        ("ves", "f"),
+        ("ing", ""),
+        ("es", ""),
+        ("ed", ""),
+        ("s", ""),
+    ):
+        if word.endswith(suffix) and len(word) - len(suffix) >= 3:
+            return word[: -len(suffix)] + replacement
+    return word
+
+
+def content_tokens(text: str) -> list[str]:
+    words = re.findall(r"[a-z0-9]+", MEASURE.sub(" ", text.lower()))
+    return [stem(w) for w in words if w not in STOPWORDS]
+
+
+def spatial_qualifier(text: str, places: list[str] | None = None) -> str:
+    """The instruction's spatial qualifier ("on the left side of the tea room"), or "".
+
+    Bare "in"/"on" phrases count only when they name a place in `places` or a window,
+    so that "turn on the light" is not a location.
+    """
+    lowered = text.lower().strip()
+    for match in SPATIAL.finditer(lowered):
+        phrase = match.group("phrase").strip()
+        head = phrase.split()[0]
+        if head in ("in", "on", "inside") and not _names_a_place(phrase, places or []):
+            continue
+        return phrase
+    return ""
+
+
+def _names_a_place(phrase: str, places: list[str]) -> bool:
+    tokens = set(content_tokens(phrase))
+    return "window" in tokens or any(
+        set(content_tokens(p)) <= tokens for p in places if content_tokens(p)
+    )

@@ -1,0 +1,109 @@
+"""The two model seams of NavA3 and the values they exchange with the tree."""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nava3_bt.drivers.camera import RGBDFrame
+
+
+@dataclass(frozen=True)
+class RegionOption:
+    """A region the global policy may choose: its label, level and polygon in the map frame."""
+
+    label: str
+    level: str  # "room" | "region"
+    polygon: tuple[tuple[float, float], ...]
+    room: str = ""  # for regions: the room they belong to
+
+
+@dataclass(frozen=True)
+class GoalInference:
+    """What the Reasoning-VLM concluded from the instruction and the global view."""
+
+    target_object: str
+    query: str  # what to ask the Pointing-VLM, with the instruction's spatial qualifiers
+    ranked_regions: tuple[str, ...]
+    rationale: str
+    raw_reply: str = ""
+
+
+@dataclass(frozen=True)
+class ExplorationRecord:
+    """One waypoint explored: where, in which region, and what happened there."""
+
+    region: str
+    waypoint: tuple[float, float]
+    outcome: str  # "not seen", "path blocked", ...
+
+
+@dataclass(frozen=True)
+class LocalView:
+    """The local top-down map around the robot (no annotations) and its pixel geometry."""
+
+    image: np.ndarray  # RGB, north-up
+    origin: tuple[float, float]  # world x, y of the image's lower-left corner
+    resolution: float  # m per pixel
+    robot: tuple[float, float]
+    visited: tuple[tuple[float, float], ...] = field(default_factory=tuple)
+    region_polygon: tuple[tuple[float, float], ...] = field(default_factory=tuple)
+
+    def to_pixel(self, x: float, y: float) -> tuple[float, float]:
+        col = (x - self.origin[0]) / self.resolution
+        row = self.image.shape[0] - (y - self.origin[1]) / self.resolution
+        return col, row
+
+    def to_world(self, col: float, row: float) -> tuple[float, float]:
+        return (
+            self.origin[0] + col * self.resolution,
+            self.origin[1] + (self.image.shape[0] - row) * self.resolution,
+        )
+
+
+@dataclass(frozen=True)
+class Decision:
+    """Continue exploring the current region, or switch to the next one."""
+
+    action: str  # "continue" | "switch"
+    rationale: str
+
+
+class ReasoningModel(abc.ABC):
+    """The Reasoning-VLM: global goal inference and the local continue/switch decision."""
+
+    name: str = "reasoner"
+
+    @abc.abstractmethod
+    def infer_goal(
+        self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
+    ) -> GoalInference:
+        """Target object, pointing query and regions ranked by how likely they hold it."""
+
+    @abc.abstractmethod
+    def decide(
+        self,
+        goal: GoalInference,
+        region: str,
+        history: list[ExplorationRecord],
+        local_view: LocalView | None,
+        waypoints_left: int,
+    ) -> Decision:
+        """After a scan without the target: keep exploring `region` or switch."""
+
+
+class PointingModel(abc.ABC):
+    """The Pointing-VLM: answers with points as text, in the format its backend declares."""
+
+    name: str = "pointer"
+    convention: str = "absolute"  # how to read its coordinates: "absolute" | "normalized"
+
+    @abc.abstractmethod
+    def point(self, frame: RGBDFrame, query: str) -> str:
+        """Raw model text with points on the object `query` describes, or none."""
+
+    @abc.abstractmethod
+    def exploration_point(self, view: LocalView, target: str) -> str:
+        """Raw model text with one point on the local map worth exploring next."""

@@ -1,0 +1,102 @@
+"""Drive the base along a planned path without blocking the tick.
+
+`PathDrive.start()` submits planning to a worker; `poll()` follows the path and replans
+when the base is blocked; `cancel()` stops the base. Leaves own one PathDrive each.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import py_trees
+
+from nava3_bt.drivers.base import Base
+from nava3_bt.models.executor import ModelCall, ModelExecutor
+from nava3_bt.path_following import PurePursuit
+from nava3_bt.planning import GridPlanner
+
+Status = py_trees.common.Status
+Point2 = tuple[float, float]
+STALL_SECONDS = 4.0  # no progress for this long counts as blocked
+
+
+@dataclass
+class DriveOutcome:
+    status: Status
+    reason: str = ""
+
+
+class PathDrive:
+    def __init__(
+        self, *, base: Base, planner: GridPlanner, compute: ModelExecutor, clock, max_replans: int
+    ) -> None:
+        self.base = base
+        self.planner = planner
+        self.compute = compute
+        self.clock = clock
+        self.max_replans = max_replans
+        self.goal: Point2 | None = None
+        self._plan_call: ModelCall | None = None
+        self._follower: PurePursuit | None = None
+        self._replans = 0
+        self._best_remaining = math.inf
+        self._last_progress = 0.0
+        self.path_length = 0.0
+
+    def start(self, goal: Point2) -> None:
+        self.goal = goal
+        self._replans = 0
+        self._request_plan()
+
+    def _request_plan(self) -> None:
+        pose = self.base.pose()
+        start = (pose.x, pose.y)
+        self._follower = None
+        self._plan_call = self.compute.submit(
+            "planner", "plan", f"{start} -> {self.goal}", self.planner.plan, start, self.goal
+        )
+
+    def poll(self) -> DriveOutcome:
+        if self._plan_call is not None:
+            if not self._plan_call.done():
+                return DriveOutcome(Status.RUNNING, "planning")
+            call, self._plan_call = self._plan_call, None
+            path = call.result()
+            if not path:
+                self.base.stop()
+                return DriveOutcome(
+                    Status.FAILURE, f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f})"
+                )
+            self._follower = PurePursuit(path)
+            self._best_remaining = math.inf
+            self._last_progress = self.clock.now()
+        assert self._follower is not None
+        pose = self.base.pose()
+        if self._follower.done(pose):
+            self.base.stop()
+            return DriveOutcome(Status.SUCCESS, "arrived")
+        remaining = self._follower.remaining(pose)
+        now = self.clock.now()
+        if remaining < self._best_remaining - 0.05:
+            self._best_remaining, self._last_progress = remaining, now
+        blocked = self.base.health().collided or now - self._last_progress > STALL_SECONDS
+        if blocked:
+            self.base.stop()
+            if self._replans >= self.max_replans:
+                return DriveOutcome(Status.FAILURE, "path blocked")
+            self._replans += 1
+            self._request_plan()
+            return DriveOutcome(
+                Status.RUNNING, f"blocked, replanning ({self._replans}/{self.max_replans})"
+            )
+        command = self._follower.command(pose)
+        self.base.set_velocity(command.linear, command.angular, command.lateral)
+        return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
+
+    def cancel(self) -> None:
+        if self._plan_call is not None:
+            self._plan_call.cancel()
+            self._plan_call = None
+        self._follower = None
+        self.base.stop()

@@ -1,0 +1,129 @@
+"""Grid path planning for the base: obstacle inflation, A*, reachability, line of sight."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import pyastar2d
+from scipy import ndimage
+from shapely.geometry import Point, Polygon
+
+from nava3_bt.mapping.grid import OccupancyGrid
+
+Point2 = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    robot_radius: float = 0.3
+    safety_margin: float = 0.05  # m added to the radius: cells closer than this are blocked
+    comfort_distance: float = 0.6  # m from obstacles below which a cell costs extra
+    comfort_weight: float = 4.0  # extra cost per cell at zero clearance (A* weights >= 1)
+    waypoint_spacing: float = 0.25  # m between the points of a returned path
+
+
+class GridPlanner:
+    """Plans on an occupancy grid inflated by the robot's footprint.
+
+    Unknown cells count as obstacles. Costs rise near obstacles so paths keep to the middle
+    of corridors and doors instead of grazing walls.
+    """
+
+    def __init__(self, grid: OccupancyGrid, settings: PlannerSettings | None = None) -> None:
+        self.grid = grid
+        self.settings = settings or PlannerSettings()
+        s = self.settings
+        clearance = grid.clearance
+        self.traversable = clearance >= s.robot_radius + s.safety_margin
+        comfort = np.clip(1.0 - clearance / s.comfort_distance, 0.0, 1.0)
+        weights = (1.0 + s.comfort_weight * comfort).astype(np.float32)
+        weights[~self.traversable] = np.inf
+        self._weights = weights
+
+    @cached_property
+    def _components(self) -> np.ndarray:
+        labels, _ = ndimage.label(self.traversable)
+        return labels
+
+    def _cell(self, point: Point2) -> tuple[int, int] | None:
+        row, col = self.grid.frame.cell_of(*point)
+        return (row, col) if self.grid.frame.contains_cell(row, col) else None
+
+    def is_traversable(self, point: Point2) -> bool:
+        cell = self._cell(point)
+        return cell is not None and bool(self.traversable[cell])
+
+    def nearest_traversable(self, point: Point2, max_distance: float = 0.6) -> Point2 | None:
+        """The traversable cell centre nearest to `point` within max_distance, if any."""
+        cell = self._cell(point)
+        if cell is not None and self.traversable[cell]:
+            return point
+        res = self.grid.frame.resolution
+        reach = max(1, math.ceil(max_distance / res))
+        row, col = self.grid.frame.cell_of(*point)
+        r0, r1 = max(0, row - reach), min(self.grid.frame.height, row + reach + 1)
+        c0, c1 = max(0, col - reach), min(self.grid.frame.width, col + reach + 1)
+        window = self.traversable[r0:r1, c0:c1]
+        if not window.any():
+            return None
+        rows, cols = np.nonzero(window)
+        centers = np.stack(self.grid.frame.center_of(rows + r0, cols + c0), axis=1)
+        distances = np.hypot(centers[:, 0] - point[0], centers[:, 1] - point[1])
+        best = int(np.argmin(distances))
+        if distances[best] > max_distance:
+            return None
+        return (float(centers[best, 0]), float(centers[best, 1]))
+
+    def reachable(self, start: Point2, goal: Point2) -> bool:
+        a, b = self._cell(start), self._cell(goal)
+        if a is None or b is None or not self.traversable[a] or not self.traversable[b]:
+            return False
+        return bool(self._components[a] == self._components[b])
+
+    def plan(self, start: Point2, goal: Point2) -> list[Point2] | None:
+        """A path of points from start to goal (both snapped to free space), or None."""
+        snapped_start = self.nearest_traversable(start)
+        snapped_goal = self.nearest_traversable(goal)
+        if snapped_start is None or snapped_goal is None:
+            return None
+        a, b = self._cell(snapped_start), self._cell(snapped_goal)
+        assert a is not None and b is not None
+        if self._components[a] != self._components[b]:
+            return None
+        cells = pyastar2d.astar_path(self._weights, a, b, allow_diagonal=True)
+        if cells is None:
+            return None
+        step = max(1, round(self.settings.waypoint_spacing / self.grid.frame.resolution))
+        keep = list(range(0, len(cells), step))
+        if keep[-1] != len(cells) - 1:
+            keep.append(len(cells) - 1)
+        path = [self.grid.frame.center_of(int(cells[i][0]), int(cells[i][1])) for i in keep]
+        path[-1] = snapped_goal
+        return path
+
+    def sample_in_polygon(
+        self, polygon: Polygon, rng: np.random.Generator, reachable_from: Point2, tries: int = 400
+    ) -> Point2 | None:
+        """A uniformly random traversable point inside polygon that the robot can reach."""
+        x0, y0, x1, y1 = polygon.bounds
+        for _ in range(tries):
+            point = (float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1)))
+            if polygon.contains(Point(point)) and self.reachable(reachable_from, point):
+                return point
+        return None
+
+    def line_of_sight(self, a: Point2, b: Point2, ignore_radius: float = 0.0) -> bool:
+        """No occupied or unknown cell on the segment a-b, except within ignore_radius of b."""
+        length = math.dist(a, b)
+        steps = max(2, math.ceil(length / (0.5 * self.grid.frame.resolution)))
+        for k in range(steps + 1):
+            t = k / steps
+            x, y = a[0] + (b[0] - a[0]) * t, a[1] + (b[1] - a[1]) * t
+            if math.hypot(b[0] - x, b[1] - y) <= ignore_radius:
+                break
+            if self.grid.value_at(x, y) != 0:
+                return False
+        return True

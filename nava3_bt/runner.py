@@ -1,0 +1,134 @@
+"""The tree runner: ticks at a fixed rate and stops the base on every way out.
+
+On a robot it ticks on wall time. In simulation it ticks in lock-step with the simulator:
+each tick advances the sim clock by one period, except while a worker (a model call, a
+plan, a capture) is still busy; then sim time stands still and the tree keeps ticking,
+so results do not depend on how fast this machine thinks, and the run is deterministic.
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import py_trees
+
+from nava3_bt.clock import Clock, WallClock
+from nava3_bt.drivers.base import Base
+from nava3_bt.models.executor import ModelExecutor
+
+Status = py_trees.common.Status
+
+
+@dataclass
+class RunOutcome:
+    status: str  # "success" | "failure" | "interrupted"
+    ticks: int
+    tick_seconds: list[float] = field(default_factory=list)
+    wall_time: float = 0.0
+    mission_time: float = 0.0
+
+    def tick_ms(self, quantile: float) -> float:
+        return (
+            float(np.quantile(self.tick_seconds, quantile) * 1000.0) if self.tick_seconds else 0.0
+        )
+
+    @property
+    def tick_max_ms(self) -> float:
+        return max(self.tick_seconds, default=0.0) * 1000.0
+
+
+class MissionRunner:
+    def __init__(
+        self,
+        *,
+        root: py_trees.behaviour.Behaviour,
+        base: Base,
+        clock: Clock,
+        rate_hz: float = 20.0,
+        sim_step: Callable[[float], None] | None = None,
+        workers: tuple[ModelExecutor, ...] = (),
+        on_tick: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
+        max_ticks: int | None = None,
+    ) -> None:
+        if rate_hz <= 0:
+            raise ValueError("the tick rate must be positive")
+        self.tree = py_trees.trees.BehaviourTree(root=root)
+        self.base = base
+        self.clock = clock
+        self.period = 1.0 / rate_hz
+        self.sim_step = sim_step
+        self.workers = workers
+        self.on_tick = on_tick
+        self.max_ticks = max_ticks
+        self._stop_requested = threading.Event()
+
+    def request_stop(self) -> None:
+        self._stop_requested.set()
+
+    def run(self) -> RunOutcome:
+        outcome = RunOutcome(status="interrupted", ticks=0)
+        previous = self._install_signal_handlers()
+        start_wall, start_clock = time.perf_counter(), self.clock.now()
+        next_deadline = self.clock.now()
+        try:
+            self.tree.setup()
+            while True:
+                began = time.perf_counter()
+                self.tree.tick()
+                outcome.tick_seconds.append(time.perf_counter() - began)
+                outcome.ticks += 1
+                if self.on_tick is not None:
+                    self.on_tick(self.tree)
+                status = self.tree.root.status
+                if status in (Status.SUCCESS, Status.FAILURE):
+                    outcome.status = "success" if status == Status.SUCCESS else "failure"
+                    break
+                if self._stop_requested.is_set() or (
+                    self.max_ticks is not None and outcome.ticks >= self.max_ticks
+                ):
+                    break
+                if self.sim_step is not None:
+                    self._advance_sim()
+                else:
+                    next_deadline += self.period
+                    assert isinstance(self.clock, WallClock)
+                    self.clock.sleep_until(next_deadline)
+        except KeyboardInterrupt:
+            outcome.status = "interrupted"
+        finally:
+            # Every way out: pre-empt running leaves (they stop the base and cancel calls),
+            # then stop the base ourselves in case a leaf could not.
+            self.tree.interrupt()
+            self.base.stop()
+            self._restore_signal_handlers(previous)
+            outcome.wall_time = time.perf_counter() - start_wall
+            outcome.mission_time = self.clock.now() - start_clock
+        return outcome
+
+    def _advance_sim(self) -> None:
+        busy = [w for w in self.workers if w.pending()]
+        if busy:
+            for worker in busy:
+                worker.wait_idle(timeout=self.period)
+            return  # sim time stands still while workers think
+        assert self.sim_step is not None
+        self.sim_step(self.period)
+
+    def _install_signal_handlers(self) -> dict[int, object]:
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+        previous = {}
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            previous[signum] = signal.getsignal(signum)
+            signal.signal(signum, lambda *_: self._stop_requested.set())
+        return previous
+
+    @staticmethod
+    def _restore_signal_handlers(previous: dict[int, object]) -> None:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
