@@ -18,24 +18,24 @@ class Approach(MissionLeaf):
     def initialise(self) -> None:
         ctx = self.context
         self._target = self.bb.target_position
-        self._goal = self._standoff(self._target)
-        self._drive = None
+        pose = ctx.base.pose()
+        # Searching stand-off candidates costs milliseconds: off the tick thread.
+        self._search = ctx.compute.submit(
+            "planner",
+            "standoff",
+            f"near {self._target}",
+            self._standoff,
+            self._target,
+            (pose.x, pose.y),
+        )
+        self._drive: PathDrive | None = None
         self._facing = False
-        if self._goal is not None:
-            self._drive = PathDrive(
-                base=ctx.base,
-                planner=ctx.planner,
-                compute=ctx.compute,
-                clock=ctx.clock,
-                max_replans=ctx.settings.max_replans,
-            )
-            self._drive.start(self._goal)
 
-    def _standoff(self, target: tuple[float, float]) -> tuple[float, float] | None:
+    def _standoff(
+        self, target: tuple[float, float], here: tuple[float, float]
+    ) -> tuple[float, float] | None:
         """The reachable free point nearest the robot, `standoff` m from the target, in sight of it."""
         ctx = self.context
-        pose = ctx.base.pose()
-        here = (pose.x, pose.y)
         radius = ctx.settings.standoff
         candidates = []
         for r in (radius, radius + 0.1, radius - 0.1, radius + 0.2):
@@ -51,9 +51,24 @@ class Approach(MissionLeaf):
 
     def update(self) -> Status:
         if self._drive is None:
-            return self.fail(
-                f"no reachable stand-off pose near the target at ({self._target[0]:.2f}, {self._target[1]:.2f})"
+            if not self._search.done():
+                self.feedback_message = "looking for a stand-off pose"
+                return Status.RUNNING
+            goal = self._search.result()
+            if goal is None:
+                x, y = self._target
+                return self.fail(
+                    f"no reachable stand-off pose in sight of the target at ({x:.2f}, {y:.2f})"
+                )
+            ctx = self.context
+            self._drive = PathDrive(
+                base=ctx.base,
+                planner=ctx.planner,
+                compute=ctx.compute,
+                clock=ctx.clock,
+                max_replans=ctx.settings.max_replans,
             )
+            self._drive.start(goal)
         if not self._facing:
             outcome = self._drive.poll()
             self.feedback_message = f"approaching: {outcome.reason}"
@@ -74,6 +89,9 @@ class Approach(MissionLeaf):
         return Status.SUCCESS
 
     def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and getattr(self, "_drive", None) is not None:
-            self._drive.cancel()
+        if new_status == Status.INVALID:
+            if getattr(self, "_search", None) is not None:
+                self._search.cancel()
+            if getattr(self, "_drive", None) is not None:
+                self._drive.cancel()
         self.context.base.stop()

@@ -25,6 +25,7 @@ class PanoramicScan(MissionLeaf):
         self._capture: ModelCall | None = None
         self._capture_pose = None
         self._settle_until: float | None = None
+        self.feedback_message = f"scanning {count} views over 360 degrees"
 
     def update(self) -> Status:
         ctx = self.context

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cached_property
 
 import numpy as np
 import pyastar2d
@@ -42,11 +41,8 @@ class GridPlanner:
         weights = (1.0 + s.comfort_weight * comfort).astype(np.float32)
         weights[~self.traversable] = np.inf
         self._weights = weights
-
-    @cached_property
-    def _components(self) -> np.ndarray:
-        labels, _ = ndimage.label(self.traversable)
-        return labels
+        # Connected free space, labelled once here so reachability checks in a tick are O(1).
+        self._components, _ = ndimage.label(self.traversable)
 
     def _cell(self, point: Point2) -> tuple[int, int] | None:
         row, col = self.grid.frame.cell_of(*point)

@@ -52,18 +52,21 @@ class MissionRunner:
         rate_hz: float = 20.0,
         sim_step: Callable[[float], None] | None = None,
         workers: tuple[ModelExecutor, ...] = (),
-        on_tick: Callable[[py_trees.trees.BehaviourTree], None] | None = None,
+        compute: tuple[ModelExecutor, ...] = (),
+        visitors: list[py_trees.visitors.VisitorBase] | None = None,
         max_ticks: int | None = None,
     ) -> None:
         if rate_hz <= 0:
             raise ValueError("the tick rate must be positive")
         self.tree = py_trees.trees.BehaviourTree(root=root)
+        for visitor in visitors or []:
+            self.tree.add_visitor(visitor)
         self.base = base
         self.clock = clock
         self.period = 1.0 / rate_hz
         self.sim_step = sim_step
         self.workers = workers
-        self.on_tick = on_tick
+        self.compute = compute
         self.max_ticks = max_ticks
         self._stop_requested = threading.Event()
 
@@ -82,8 +85,6 @@ class MissionRunner:
                 self.tree.tick()
                 outcome.tick_seconds.append(time.perf_counter() - began)
                 outcome.ticks += 1
-                if self.on_tick is not None:
-                    self.on_tick(self.tree)
                 status = self.tree.root.status
                 if status in (Status.SUCCESS, Status.FAILURE):
                     outcome.status = "success" if status == Status.SUCCESS else "failure"
@@ -111,6 +112,10 @@ class MissionRunner:
         return outcome
 
     def _advance_sim(self) -> None:
+        # Planning and rendering are short and CPU-bound: wait for them, so ticks do not
+        # fight them for the interpreter. Model calls may be slow: keep ticking meanwhile.
+        for worker in self.compute:
+            worker.wait_idle()
         busy = [w for w in self.workers if w.pending()]
         if busy:
             for worker in busy:

@@ -38,7 +38,7 @@ def add_sim_commands(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument(
         "--pose",
         required=True,
-        type=_pose,
+        type=parse_pose,
         metavar="X,Y,YAW",
         help="robot pose in the world frame: metres, metres, yaw in degrees CCW from +x",
     )
@@ -138,7 +138,8 @@ def _world_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _pose(text: str) -> Pose2D:
+def parse_pose(text: str) -> Pose2D:
+    """argparse type for X,Y,YAW with yaw in degrees."""
     parts = text.split(",")
     try:
         x, y, yaw = (float(p) for p in parts)

@@ -146,15 +146,16 @@ class SimMission:
                 return Pose2D(x, y, float(rng.uniform(-math.pi, math.pi)))
         raise UserError(f"no free start pose found in world {self.world.name!r}")
 
-    def run(self, on_tick=None) -> MissionReport:
+    def run(self, visitors: list[py_trees.visitors.VisitorBase] | None = None) -> MissionReport:
         runner = MissionRunner(
             root=self.root,
             base=self.sim.base,
             clock=self.sim.clock,
             rate_hz=self.config.rate_hz,
             sim_step=self.sim.step,
-            workers=(self.models, self.compute),
-            on_tick=on_tick,
+            workers=(self.models,),
+            compute=(self.compute,),
+            visitors=visitors or [],
         )
         try:
             outcome = runner.run()

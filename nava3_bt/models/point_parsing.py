@@ -11,6 +11,8 @@ import re
 from dataclasses import dataclass
 
 TUPLE_LIST = re.compile(r"\[\s*\(.*?\)\s*(?:,\s*\(.*?\)\s*)*\]", re.DOTALL)
+# "[]" or a bare "none"/"no": a readable answer that the target is not in the image.
+NOTHING = re.compile(r"^\W*(?:\[\s*\]|none|no|not found|nothing)\W*$", re.IGNORECASE)
 
 
 class PointParseError(ValueError):
@@ -26,9 +28,13 @@ class ParsedPoints:
 def parse_points(text: str, width: int, height: int, convention: str = "absolute") -> ParsedPoints:
     """Points in original-image pixels; points outside the image are dropped.
 
+    An explicit "nothing here" answer gives no points; text with no points in it raises.
+
     `convention`: "absolute" (pixels of the original image) or "normalized" (0-1).
     A 4-tuple is a box and contributes its centre.
     """
+    if NOTHING.match(text or ""):
+        return ParsedPoints(points=(), raw=text)
     match = TUPLE_LIST.search(text or "")
     if match is None:
         raise PointParseError(f"no list of (x, y) tuples in the reply {_clip(text)!r}")

@@ -1,0 +1,175 @@
+"""`nava3 run`: one NavA3 mission, in the bundled simulator by default."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+import py_trees
+
+from nava3_bt.drivers.base import Pose2D
+from nava3_bt.errors import UserError
+from nava3_bt.sim_commands import parse_pose
+from nava3_bt.trees.variants import VARIANTS
+
+ROBOTS = ("sim",)
+
+
+def add_run_command(subparsers: argparse._SubParsersAction) -> None:
+    run = subparsers.add_parser(
+        "run",
+        help="run one mission: understand the instruction, find the object, go to it",
+        description="Run one NavA3 mission. With --robot sim (the default) it runs in the simulated world "
+        "with the offline models: the knowledge-base reasoner and SIMULATED perception (the pointer reads "
+        "the simulator's ground-truth instance masks). Exit status: 0 success, 1 the mission failed, "
+        "2 a usage or configuration error.",
+    )
+    run.add_argument(
+        "--world",
+        default="office",
+        metavar="WORLD",
+        help="built-in world (default office), ithor:FloorPlanN, or a world .yaml file",
+    )
+    run.add_argument(
+        "--instruction",
+        required=True,
+        metavar="TEXT",
+        help="what the user wants, e.g. 'I want a cup of coffee'",
+    )
+    run.add_argument(
+        "--robot", default="sim", choices=ROBOTS, help="the robot to drive (default sim)"
+    )
+    run.add_argument(
+        "--start",
+        type=parse_pose,
+        default=None,
+        metavar="X,Y,YAW",
+        help="start pose: metres, metres, yaw in degrees (default: sampled from the world's spawn areas)",
+    )
+    run.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="seed for the start pose, waypoints and sensor noise (default 0)",
+    )
+    run.add_argument(
+        "--model-latency",
+        type=float,
+        default=0.0,
+        metavar="SECONDS",
+        help="add this delay to every model call, as a remote VLM would (default 0)",
+    )
+    run.add_argument(
+        "--variant",
+        default="full",
+        choices=VARIANTS,
+        help="tree variant: the paper's ablations (default full)",
+    )
+    run.add_argument(
+        "--goal",
+        default=None,
+        metavar="INSTANCE",
+        help="ground-truth goal instance id to score against (default: the instance pointed at)",
+    )
+    run.add_argument(
+        "--rate", type=float, default=20.0, metavar="HZ", help="tick rate (default 20)"
+    )
+    run.add_argument(
+        "--json", action="store_true", help="print one JSON object with the result last on stdout"
+    )
+    run.set_defaults(handler=run_command)
+
+
+class ProgressView(py_trees.visitors.VisitorBase):
+    """A tree visitor that prints each leaf that finishes and what the running leaf is doing."""
+
+    def __init__(self, clock, stream=sys.stdout) -> None:
+        super().__init__(full=False)
+        self.clock = clock
+        self.stream = stream
+        self._running: tuple[str, str] | None = None
+
+    def run(self, behaviour: py_trees.behaviour.Behaviour) -> None:
+        Status = py_trees.common.Status
+        if behaviour.children:
+            return
+        message = behaviour.feedback_message or ""
+        if behaviour.status == Status.RUNNING:
+            key = (behaviour.name, message.split(",")[0].split(":")[0])
+            if key != self._running:
+                self._running = key
+                self._line(behaviour.name, message)
+        elif message and behaviour.status in (Status.SUCCESS, Status.FAILURE):
+            # Visited and finished: it finished on this tick.
+            self._line(
+                behaviour.name,
+                f"{'done' if behaviour.status == Status.SUCCESS else 'FAILED'}: {message}",
+            )
+            self._running = None
+
+    def _line(self, leaf: str, message: str) -> None:
+        print(f"[{self.clock.now():7.1f} s] {leaf:<22} {message}", file=self.stream, flush=True)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    from nava3_bt.sim_mission import SimMission, SimMissionConfig
+
+    if args.model_latency < 0 or not math.isfinite(args.model_latency):
+        raise UserError("--model-latency must be a non-negative number of seconds")
+    if args.rate <= 0:
+        raise UserError("--rate must be positive")
+    config = SimMissionConfig(
+        world=args.world,
+        instruction=args.instruction,
+        start=args.start,
+        seed=args.seed,
+        model_latency=args.model_latency,
+        variant=args.variant,
+        goal=args.goal,
+        rate_hz=args.rate,
+    )
+    mission = SimMission(config)
+    progress = None if args.json else ProgressView(mission.sim.clock)
+    if progress is not None:
+        start: Pose2D = mission.start
+        print(
+            f"mission: {args.instruction!r} in {mission.world.name} from ({start.x:.2f}, {start.y:.2f}, "
+            f"{math.degrees(start.yaw):.0f} deg); {mission.context.reasoner.name} reasoner, "
+            f"{mission.context.pointer.name} pointer"
+        )
+        print(
+            "note: SIMULATED perception (ground-truth instance masks); results are not real-robot results"
+        )
+    report = mission.run(visitors=[progress] if progress else [])
+    if args.json:
+        print(json.dumps(report.as_dict()))
+    else:
+        _summary(report)
+    return 0 if report.success else 1
+
+
+def _summary(report) -> None:
+    verdict = "SUCCESS" if report.success else "FAILURE"
+    print(f"\n{verdict}: {report.instruction!r}")
+    if report.target_object:
+        print(
+            f"  target: {report.target_object} (query {report.query!r}); goal instance {report.target_instance} "
+            f"[{report.target_instance_source}]"
+        )
+        print(f"  reasoning: {report.rationale}")
+    print(f"  regions visited: {', '.join(report.regions_visited) or 'none'}")
+    if report.navigation_error_m is not None:
+        print(
+            f"  navigation error {report.navigation_error_m:.2f} m, line of sight {'yes' if report.line_of_sight else 'no'}"
+            f" (success needs <= 1.00 m and line of sight)"
+        )
+    print(
+        f"  path {report.path_length_m:.1f} m in {report.mission_time_s:.1f} s mission time, {report.wall_time_s:.2f} s wall;"
+        f" {report.ticks} ticks, p50 {report.tick_p50_ms:.2f} ms, p99 {report.tick_p99_ms:.2f} ms,"
+        f" max {report.tick_max_ms:.2f} ms; {report.model_calls} model calls"
+    )
+    if report.failure_reason:
+        print(f"  reason: {report.failure_reason}")
+    print(f"  {report.perception}")
