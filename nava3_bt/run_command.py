@@ -162,11 +162,12 @@ def _summary(report) -> None:
     print(f"  regions visited: {', '.join(report.regions_visited) or 'none'}")
     if report.navigation_error_m is not None:
         print(
-            f"  navigation error {report.navigation_error_m:.2f} m, line of sight {'yes' if report.line_of_sight else 'no'}"
-            f" (success needs <= 1.00 m and line of sight)"
+            f"  navigation error {report.navigation_error_m:.2f} m,"
+            f" line of sight {'yes' if report.line_of_sight else 'no'} (success needs <= 1.00 m and line of sight)"
         )
     print(
-        f"  path {report.path_length_m:.1f} m in {report.mission_time_s:.1f} s mission time, {report.wall_time_s:.2f} s wall;"
+        f"  path {report.path_length_m:.1f} m in {report.mission_time_s:.1f} s mission time,"
+        f" {report.wall_time_s:.2f} s wall;"
         f" {report.ticks} ticks, p50 {report.tick_p50_ms:.2f} ms, p99 {report.tick_p99_ms:.2f} ms,"
         f" max {report.tick_max_ms:.2f} ms; {report.model_calls} model calls"
     )
