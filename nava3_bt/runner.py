@@ -104,7 +104,7 @@ class MissionRunner:
         finally:
             # Every way out: pre-empt running leaves (they stop the base and cancel calls),
             # then stop the base ourselves in case a leaf could not.
-            self.tree.interrupt()
+            self.tree.root.stop(Status.INVALID)
             self.base.stop()
             self._restore_signal_handlers(previous)
             outcome.wall_time = time.perf_counter() - start_wall

@@ -1,0 +1,294 @@
+"""Each leaf alone, with stub drivers and stub models (py_trees test helpers)."""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numpy as np
+import py_trees
+import pytest
+
+from nava3_bt import blackboard
+from nava3_bt.behaviours.approach import Approach
+from nava3_bt.behaviours.decide_continue_or_switch import DecideContinueOrSwitch
+from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
+from nava3_bt.behaviours.guards import EStopGuard, MissionTimeout
+from nava3_bt.behaviours.panoramic_scan import PanoramicScan
+from nava3_bt.behaviours.point_target import PointTarget
+from nava3_bt.behaviours.project_to_world import ProjectToWorld
+from nava3_bt.behaviours.reason_goal import ReasonGoal
+from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
+from nava3_bt.behaviours.select_region import SelectRegion
+from nava3_bt.drivers.base import Pose2D
+from nava3_bt.mission_context import MissionSettings
+from nava3_bt.models.interfaces import Decision, GoalInference
+from nava3_bt.observations import Detection, ScanView
+from tests.stubs import FixedReasoner, ScriptedPointer, make_context
+
+Status = py_trees.common.Status
+GOAL = GoalInference("cup", "cup by the window", ("East", "West"), "scripted")
+
+
+@pytest.fixture
+def state():
+    py_trees.tests.clear_blackboard()
+    client = blackboard.reset_mission_state("bring me the cup")
+    yield client
+    py_trees.tests.clear_blackboard()
+
+
+def run(leaf, context, max_ticks: int = 2000) -> Status:
+    """Tick a leaf until it finishes, letting its worker calls complete between ticks."""
+    tree = py_trees.trees.BehaviourTree(root=leaf)
+    for _ in range(max_ticks):
+        tree.tick()
+        if leaf.status != Status.RUNNING:
+            return leaf.status
+        context.models.wait_idle(timeout=1.0)
+        context.compute.wait_idle(timeout=1.0)
+    return leaf.status
+
+
+def test_reason_goal_writes_the_goal(state) -> None:
+    ctx = make_context(reasoner=FixedReasoner(GOAL))
+    assert run(ReasonGoal(name="ReasonGoal", context=ctx), ctx) == Status.SUCCESS
+    assert state.goal == GOAL
+    assert ctx.models.records[0].prompt == "bring me the cup"
+
+
+def test_reason_goal_terminate_cancels_the_pending_call(state) -> None:
+    gate = threading.Event()
+    reasoner = FixedReasoner(GOAL, gate=gate)
+    ctx = make_context(reasoner=reasoner)
+    ctx.models.latency = 5.0  # a slow remote model
+    leaf = ReasonGoal(name="ReasonGoal", context=ctx)
+    tree = py_trees.trees.BehaviourTree(root=leaf)
+    tree.tick()
+    assert leaf.status == Status.RUNNING
+    call = leaf._call
+    leaf.stop(Status.INVALID)  # pre-empted, as by a guard
+    assert call.cancelled.is_set()
+    gate.set()
+    ctx.models.wait_idle(timeout=2.0)
+    assert reasoner.calls == 0  # the model was never asked
+    assert state.goal is None
+
+
+def test_select_region_takes_ranked_unvisited_regions_then_fails_with_a_reason(state) -> None:
+    ctx = make_context(settings=MissionSettings(waypoints_per_region=1))
+    state.goal = GOAL
+    assert run(SelectRegion(name="SelectRegion", context=ctx), ctx) == Status.SUCCESS
+    assert state.region.label == "East" and state.region_waypoints_left == 1
+    state.switch_region = True
+    assert run(SelectRegion(name="SelectRegion2", context=ctx), ctx) == Status.SUCCESS
+    assert state.region.label == "West" and state.regions_visited == ["East", "West"]
+    state.switch_region = True
+    assert run(SelectRegion(name="SelectRegion3", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "target not found after exploring 2 regions"
+    assert state.search_exhausted
+
+
+def test_sample_waypoint_is_free_reachable_and_inside_the_region(state) -> None:
+    ctx = make_context()
+    state.region = ctx.regions[1]
+    state.region_waypoints_left = 2
+    for k in range(5):
+        assert run(SampleWaypoint(name=f"Sample{k}", context=ctx), ctx) == Status.SUCCESS
+        x, y = state.waypoint
+        assert 5.0 <= x <= 10.0 and ctx.planner.is_traversable((x, y))
+    assert (
+        run(UsePlannedPoint(name="UsePlanned", context=ctx), ctx) == Status.FAILURE
+    )  # none planned
+    state.planned_point = (6.0, 6.0)
+    assert run(UsePlannedPoint(name="UsePlanned2", context=ctx), ctx) == Status.SUCCESS
+    assert state.waypoint == (6.0, 6.0) and state.planned_point is None
+
+
+def test_go_to_waypoint_arrives_and_stops(state) -> None:
+    ctx = make_context()
+    state.waypoint = (7.0, 6.0)
+    state.region = ctx.regions[1]
+    assert run(GoToWaypoint(name="GoToWaypoint", context=ctx), ctx) == Status.SUCCESS
+    pose = ctx.base.pose()
+    assert math.dist((pose.x, pose.y), (7.0, 6.0)) <= 0.2
+    assert ctx.base.stopped
+
+
+def test_go_to_waypoint_terminate_stops_the_base(state) -> None:
+    ctx = make_context()
+    state.waypoint = (8.0, 8.0)
+    leaf = GoToWaypoint(name="GoToWaypoint", context=ctx)
+    tree = py_trees.trees.BehaviourTree(root=leaf)
+    for _ in range(20):
+        tree.tick()
+        ctx.compute.wait_idle(timeout=1.0)
+    assert leaf.status == Status.RUNNING and not ctx.base.stopped
+    leaf.stop(Status.INVALID)
+    assert ctx.base.stopped
+
+
+def test_unreachable_waypoint_fails_with_a_reason(state) -> None:
+    ctx = make_context()
+    state.waypoint = (-5.0, -5.0)  # off the map
+    state.region = ctx.regions[0]
+    assert run(GoToWaypoint(name="GoToWaypoint", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason.startswith("no path to")
+    assert state.history[-1].outcome.startswith("no path to")
+
+
+def test_panoramic_scan_covers_360_degrees_with_the_pose_at_each_capture(state) -> None:
+    ctx = make_context(settings=MissionSettings(views_per_scan=6))
+    assert run(PanoramicScan(name="PanoramicScan", context=ctx), ctx) == Status.SUCCESS
+    yaws = sorted(math.degrees(v.pose.yaw) % 360 for v in state.scan)
+    assert len(state.scan) == 6 and ctx.camera.captures == 6
+    gaps = np.diff([*yaws, yaws[0] + 360])
+    assert np.allclose(gaps, 60.0, atol=3.0)
+    assert ctx.base.stopped
+
+
+def _scan(ctx, views: int = 3) -> list[ScanView]:
+    return [ScanView(frame=ctx.camera.capture(), pose=Pose2D(1.0, 1.0, 0.0)) for _ in range(views)]
+
+
+def test_point_target_retries_garbage_then_tries_the_next_view(state) -> None:
+    pointer = ScriptedPointer(
+        ["I think it is over there", "[(1, 2", "[(320.0, 240.0), (330.0, 250.0)]"]
+    )
+    ctx = make_context(pointer=pointer, settings=MissionSettings(point_retries=1))
+    state.goal, state.scan = GOAL, _scan(ctx)
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.SUCCESS
+    detection = state.detection
+    assert detection.view_index == 1  # view 0: two unreadable replies, then view 1 answered
+    assert detection.points == ((320.0, 240.0), (330.0, 250.0))
+    assert len(pointer.asked) == 3 and set(pointer.asked) == {"cup by the window"}
+
+
+def test_point_target_fails_when_no_view_shows_the_target(state) -> None:
+    ctx = make_context(pointer=ScriptedPointer(["[]"]))
+    state.goal, state.scan = GOAL, _scan(ctx, views=4)
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "cup not seen in 4 views"
+
+
+def _detection(ctx, pose: Pose2D, points, depth: np.ndarray | None = None) -> Detection:
+    frame = ctx.camera.capture()
+    if depth is not None:
+        frame = type(frame)(**{**frame.__dict__, "depth": depth})
+    return Detection(
+        view=ScanView(frame, pose), view_index=0, points=tuple(points), query="cup", raw_reply=""
+    )
+
+
+def test_project_to_world_is_the_papers_transform(state) -> None:
+    ctx = make_context()
+    k = ctx.camera.intrinsics
+    # A level camera 1 m up, 2 m from a wall; a pixel 303 px right of centre is 1 m to the right.
+    state.detection = _detection(
+        ctx, Pose2D(1.0, 2.0, math.pi / 2), [(k.cx + 303, k.cy - 10), (k.cx + 303, k.cy + 10)]
+    )
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    # Facing +y: forward 2 m -> y + 2; camera-right 1 m -> x + 1.
+    assert state.target_position == pytest.approx((2.0, 4.0), abs=1e-6)
+
+
+def test_project_to_world_reads_around_depth_holes_and_fails_without_depth(state) -> None:
+    ctx = make_context()
+    k = ctx.camera.intrinsics
+    depth = np.full((k.height, k.width), 3.0, np.float32)
+    depth[236:243, 331:340] = np.nan  # a hole right where the points are
+    state.detection = _detection(
+        ctx, Pose2D(0.0, 0.0, 0.0), [(k.cx - 5, k.cy), (k.cx + 5, k.cy)], depth
+    )
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    assert state.target_position == pytest.approx((3.0, 0.0), abs=1e-6)
+    state.detection = _detection(
+        ctx, Pose2D(0.0, 0.0, 0.0), [(k.cx, k.cy)], np.full((k.height, k.width), np.nan, np.float32)
+    )
+    assert run(ProjectToWorld(name="ProjectToWorld2", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "no valid depth at the pointed target"
+
+
+def test_approach_ends_within_a_metre_facing_the_target(state) -> None:
+    ctx = make_context()
+    state.target_position = (6.0, 7.0)
+    assert run(Approach(name="Approach", context=ctx), ctx) == Status.SUCCESS
+    pose = ctx.base.pose()
+    assert math.dist((pose.x, pose.y), (6.0, 7.0)) <= 1.0
+    bearing = math.atan2(7.0 - pose.y, 6.0 - pose.x)
+    assert abs(math.remainder(bearing - pose.yaw, math.tau)) < 0.1
+    assert ctx.base.stopped
+
+
+@pytest.mark.parametrize(
+    ("action", "left", "switch"),
+    [("continue", 1, False), ("continue", 0, True), ("switch", 2, True)],
+)
+def test_decide_continue_or_switch(state, action: str, left: int, switch: bool) -> None:
+    ctx = make_context(reasoner=FixedReasoner(GOAL, decision=Decision(action, "scripted")))
+    state.goal, state.region, state.waypoint, state.region_waypoints_left = (
+        GOAL,
+        ctx.regions[1],
+        (7.0, 6.0),
+        left,
+    )
+    assert run(DecideContinueOrSwitch(name="Decide", context=ctx), ctx) == Status.SUCCESS
+    assert state.switch_region is switch
+    assert state.history[-1].outcome == "not seen" and state.history[-1].region == "East"
+
+
+def test_estop_guard_fails_with_the_reason_and_stops_the_base(state) -> None:
+    ctx = make_context()
+    guard = EStopGuard(name="EStopGuard", context=ctx)
+    assert run(guard, ctx) == Status.SUCCESS
+    ctx.base.estop = True
+    ctx.base.set_velocity(0.5, 0.0)
+    assert run(EStopGuard(name="EStopGuard2", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "e-stop" and ctx.base.stopped
+
+
+def test_mission_timeout_counts_from_its_first_tick(state) -> None:
+    ctx = make_context(settings=MissionSettings(mission_timeout=1.0))
+    guard = MissionTimeout(name="MissionTimeout", context=ctx)
+    assert run(guard, ctx) == Status.SUCCESS
+    ctx.clock.advance(1.5)
+    assert run(guard, ctx) == Status.FAILURE
+    assert state.failure_reason == "mission timeout after 1 s"
+
+
+def test_blackboard_table_lists_every_key_each_leaf_uses() -> None:
+    from nava3_bt.behaviours import (
+        approach,
+        decide_continue_or_switch,
+        go_to_waypoint,
+        panoramic_scan,
+        point_target,
+        project_to_world,
+        reason_goal,
+        sample_waypoint,
+        select_region,
+    )
+
+    modules = [
+        approach,
+        decide_continue_or_switch,
+        go_to_waypoint,
+        panoramic_scan,
+        point_target,
+        project_to_world,
+        reason_goal,
+        sample_waypoint,
+        select_region,
+    ]
+    specs = {k.name: k for k in blackboard.KEYS}
+    for module in modules:
+        for leaf in vars(module).values():
+            if (
+                isinstance(leaf, type)
+                and hasattr(leaf, "READS")
+                and leaf.__module__ == module.__name__
+            ):
+                for key in leaf.WRITES:
+                    assert leaf.__name__ in specs[key].writers, (leaf.__name__, key)
+                for key in leaf.READS:
+                    assert leaf.__name__ in specs[key].readers, (leaf.__name__, key)

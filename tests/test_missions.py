@@ -1,0 +1,193 @@
+"""Whole missions in the simulated office with the offline models (SIMULATED perception)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import py_trees
+import pytest
+
+from nava3_bt.drivers.base import Pose2D
+from nava3_bt.mission_context import MissionSettings
+from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.sim_stubs.sim_pointer import SimPointer
+
+CORRIDOR_WEST = Pose2D(3.0, 5.5, 0.0)
+CORRIDOR_EAST = Pose2D(20.0, 5.5, 3.14)
+
+
+@pytest.mark.parametrize(
+    ("instruction", "start", "goals", "target_object", "first_region"),
+    [
+        ("I want a cup of coffee", CORRIDOR_WEST, {"coffee_machine"}, "coffee machine", "Tea Room"),
+        (
+            "Help me hang out the clothes",
+            CORRIDOR_WEST,
+            {"clothes_hanger", "drying_rack"},
+            "clothes hanger",
+            "Balcony",
+        ),
+        (
+            "I want to eat the fruit on the left side of the tea room",
+            CORRIDOR_EAST,
+            {"apple_tea_left", "orange_tea_left"},
+            "fruit",
+            "left side of the tea room",
+        ),
+    ],
+)
+def test_the_papers_examples_succeed(
+    instruction, start, goals, target_object, first_region
+) -> None:
+    mission = SimMission(SimMissionConfig(world="office", instruction=instruction, start=start))
+    report = mission.run()
+    assert report.target_object == target_object
+    assert report.regions_visited[0] == first_region
+    # The instance the robot pointed at is one of the ground-truth goals, and the score
+    # (NE to its footprint, line of sight from the camera) is measured against it.
+    assert report.target_instance in goals
+    assert report.success, report.failure_reason
+    assert report.navigation_error_m <= 1.0 and report.line_of_sight
+    assert report.tick_p99_ms < 20.0
+
+
+def test_an_object_not_in_the_world_fails_after_every_region_is_searched() -> None:
+    settings = MissionSettings(waypoints_per_region=1, views_per_scan=4)
+    mission = SimMission(
+        SimMissionConfig(
+            world="office",
+            instruction="I want to take a bath",
+            start=CORRIDOR_WEST,
+            settings=settings,
+        )
+    )
+    report = mission.run()
+    assert not report.success and report.outcome == "failure"
+    assert report.target_object == "bathtub"
+    rooms = {a.label for a in mission.world.areas}
+    assert set(report.regions_visited) == rooms
+    assert report.failure_reason == f"target not found after exploring {len(rooms)} regions"
+    assert mission.sim.base.velocity == (0.0, 0.0, 0.0)
+
+
+class EStopAfter(py_trees.visitors.VisitorBase):
+    """Presses the e-stop once the robot has driven a while."""
+
+    def __init__(self, mission: SimMission, seconds: float) -> None:
+        super().__init__(full=False)
+        self.mission, self.seconds, self.pressed_at = mission, seconds, None
+
+    def finalise(self) -> None:
+        if self.pressed_at is None and self.mission.sim.clock.now() >= self.seconds:
+            self.mission.sim.base.press_estop()
+            self.pressed_at = self.mission.sim.clock.now()
+
+
+def test_estop_mid_run_leaves_the_base_stopped() -> None:
+    mission = SimMission(
+        SimMissionConfig(world="office", instruction="I want a cup of coffee", start=CORRIDOR_WEST)
+    )
+    estop = EStopAfter(mission, seconds=5.0)
+    report = mission.run(visitors=[estop])
+    assert estop.pressed_at is not None
+    assert not report.success and report.failure_reason == "e-stop"
+    assert mission.sim.base.velocity == (0.0, 0.0, 0.0)
+    assert report.mission_time_s <= estop.pressed_at + 0.2  # pre-empted at once
+
+
+class GarbageFirst(SimPointer):
+    """Sim perception that first answers with text no parser can read."""
+
+    def __init__(self, *args, garbage: int, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        self.garbage = garbage
+
+    def point(self, frame, query):
+        if self.garbage > 0:
+            self.garbage -= 1
+            return "Sure! The coffee machine is the black box on the counter."
+        return super().point(frame, query)
+
+
+def test_garbage_from_the_pointer_is_retried_then_the_next_view_is_tried() -> None:
+    mission = SimMission(
+        SimMissionConfig(world="office", instruction="I want a cup of coffee", start=CORRIDOR_WEST)
+    )
+    mission.context.pointer = GarbageFirst(mission.world, mission.sim.geometry, garbage=4)
+    report = mission.run()
+    assert report.success, report.failure_reason
+    points = [r for r in mission.models.records if r.method == "point"]
+    assert [r.reply.startswith("Sure!") for r in points[:4]] == [True] * 4
+    assert report.target_instance == "coffee_machine"
+
+
+def test_runs_are_deterministic_for_a_seed() -> None:
+    first = SimMission(SimMissionConfig(world="office", instruction="I am thirsty", seed=5)).run()
+    second = SimMission(SimMissionConfig(world="office", instruction="I am thirsty", seed=5)).run()
+    # Sim time stands still while workers think, so the trajectory does not depend on them.
+    assert first.start == second.start and first.final_pose == second.final_pose
+    assert (
+        first.path_length_m == second.path_length_m
+        and first.mission_time_s == second.mission_time_s
+    )
+
+
+def _nava3(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "nava3_bt.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_nava3_run_json_contract() -> None:
+    result = _nava3("run", "--world", "office", "--instruction", "I want a cup of coffee", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    for key in (
+        "success",
+        "navigation_error_m",
+        "line_of_sight",
+        "target_object",
+        "target_instance",
+        "regions_visited",
+        "path_length_m",
+        "ticks",
+        "tick_p50_ms",
+        "tick_p99_ms",
+        "tick_max_ms",
+        "wall_time_s",
+        "failure_reason",
+    ):
+        assert key in report, key
+    assert report["success"] is True and report["target_instance"] == "coffee_machine"
+    assert "SIMULATED" in report["perception"]
+
+
+def test_nava3_run_exits_1_when_the_mission_fails() -> None:
+    result = _nava3("run", "--instruction", "I want to play the piano", "--json")
+    assert result.returncode == 1
+    assert json.loads(result.stdout.strip().splitlines()[-1])["failure_reason"].startswith(
+        "reasoning failed"
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["--instruction", "  "], "the instruction is empty"),
+        (["--instruction", "coffee", "--world", "atlantis"], "unknown world 'atlantis'"),
+        (["--instruction", "coffee", "--start", "1,2"], "expected X,Y,YAW"),
+        (["--instruction", "coffee", "--start", "100,100,0"], "is not free space"),
+        (
+            ["--instruction", "coffee", "--goal", "unicorn"],
+            "goal instance 'unicorn' is not in world",
+        ),
+    ],
+)
+def test_nava3_run_bad_input_exits_2_with_one_line(args: list[str], expected: str) -> None:
+    result = _nava3("run", *args)
+    assert result.returncode == 2
+    assert "Traceback" not in result.stderr
+    assert expected in result.stderr
+    assert len([line for line in result.stderr.splitlines() if line.startswith("nava3")]) == 1
