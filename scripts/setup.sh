@@ -22,6 +22,12 @@ if [ ! -x .venv/bin/python ]; then
   echo "setup: creating .venv with $($PYTHON --version)"
   "$PYTHON" -m venv .venv
 fi
+# torch first, pinned: a bare `torch` requirement can pull a multi-GB CUDA build. Override
+# with TORCH_SPEC (e.g. TORCH_SPEC="torch==2.5.1") for your machine.
+if ! .venv/bin/python -c "import torch" >/dev/null 2>&1; then
+  echo "setup: installing ${TORCH_SPEC:-torch==2.13.0}"
+  .venv/bin/python -m pip install --quiet --disable-pip-version-check "${TORCH_SPEC:-torch==2.13.0}"
+fi
 echo "setup: installing nava3-bt and its dependencies into .venv"
 .venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
 .venv/bin/python -c "import open3d, py_trees, cv2, can, yaml, nava3_bt.sim_stubs.world_file" \
