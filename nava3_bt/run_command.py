@@ -11,6 +11,7 @@ import py_trees
 
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.errors import UserError
+from nava3_bt.mission_context import MissionSettings
 from nava3_bt.sim_commands import parse_pose
 from nava3_bt.trees.variants import VARIANTS
 
@@ -76,6 +77,28 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--rate", type=float, default=20.0, metavar="HZ", help="tick rate (default 20)"
     )
+    defaults = MissionSettings()
+    run.add_argument(
+        "--views",
+        type=int,
+        default=defaults.views_per_scan,
+        metavar="N",
+        help=f"views per panoramic scan (default {defaults.views_per_scan})",
+    )
+    run.add_argument(
+        "--waypoints-per-region",
+        type=int,
+        default=defaults.waypoints_per_region,
+        metavar="N",
+        help=f"waypoints explored in a region before switching (default {defaults.waypoints_per_region})",
+    )
+    run.add_argument(
+        "--timeout",
+        type=float,
+        default=defaults.mission_timeout,
+        metavar="SECONDS",
+        help=f"mission time limit on the mission clock (default {defaults.mission_timeout:g})",
+    )
     run.add_argument(
         "--json", action="store_true", help="print one JSON object with the result last on stdout"
     )
@@ -118,8 +141,14 @@ def run_command(args: argparse.Namespace) -> int:
 
     if args.model_latency < 0 or not math.isfinite(args.model_latency):
         raise UserError("--model-latency must be a non-negative number of seconds")
-    if args.rate <= 0:
-        raise UserError("--rate must be positive")
+    if args.rate <= 0 or args.views < 1 or args.waypoints_per_region < 1 or args.timeout <= 0:
+        raise UserError("--rate, --views, --waypoints-per-region and --timeout must be positive")
+    settings = MissionSettings(
+        views_per_scan=args.views,
+        waypoints_per_region=args.waypoints_per_region,
+        mission_timeout=args.timeout,
+        seed=args.seed,
+    )
     config = SimMissionConfig(
         world=args.world,
         instruction=args.instruction,
@@ -129,6 +158,7 @@ def run_command(args: argparse.Namespace) -> int:
         variant=args.variant,
         goal=args.goal,
         rate_hz=args.rate,
+        settings=settings,
     )
     mission = SimMission(config)
     progress = None if args.json else ProgressView(mission.sim.clock)

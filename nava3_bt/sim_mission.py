@@ -18,6 +18,7 @@ from nava3_bt.models.executor import ModelExecutor
 from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.offline_reasoner import OfflineReasoner
+from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.planning import GridPlanner, PlannerSettings
 from nava3_bt.runner import MissionRunner
 from nava3_bt.sim_stubs.mission_evaluation import evaluate
@@ -117,7 +118,7 @@ class SimMission:
         self.context = MissionContext(
             base=self.sim.base,
             camera=self.sim.camera,
-            reasoner=OfflineReasoner(),
+            reasoner=OfflineReasoner(embedder=shared_embedder()),
             pointer=SimPointer(self.world, self.sim.geometry, seed=config.seed),
             models=self.models,
             compute=self.compute,

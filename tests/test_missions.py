@@ -165,11 +165,11 @@ def test_nava3_run_json_contract() -> None:
 
 
 def test_nava3_run_exits_1_when_the_mission_fails() -> None:
-    result = _nava3("run", "--instruction", "I want to play the piano", "--json")
+    result = _nava3("run", "--instruction", "I want to take a bath", "--timeout", "30", "--json")
     assert result.returncode == 1
-    assert json.loads(result.stdout.strip().splitlines()[-1])["failure_reason"].startswith(
-        "reasoning failed"
-    )
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    assert report["target_object"] == "bathtub"
+    assert report["failure_reason"] == "mission timeout after 30 s"
 
 
 @pytest.mark.parametrize(

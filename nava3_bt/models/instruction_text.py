@@ -14,6 +14,7 @@ STOPWORDS = frozenset(_STOPWORD_TEXT.split())
 MEASURE = re.compile(
     r"\b(?:a|one|some)?\s*(?:cup|glass|bottle|bowl|piece|slice|bit|mug|plate|can)s?\s+of\b"
 )
+SIDE_OF = re.compile(r"(?:on|at|in|to)\s+the\s+(?:left|right|far|near|back|front)\b")
 SPATIAL = re.compile(
     r"\b(?P<phrase>(?:(?:on|at|in|to)\s+the\s+(?:left|right|far|near|back|front)(?:\s+(?:side|end|corner|part))?\s+of"
     r"|to\s+the\s+(?:left|right)\s+of|in\s+front\s+of|behind|next\s+to|beside|by|near|close\s+to|opposite"
@@ -51,7 +52,8 @@ def spatial_qualifier(text: str, places: list[str] | None = None) -> str:
     for match in SPATIAL.finditer(lowered):
         phrase = match.group("phrase").strip()
         head = phrase.split()[0]
-        if head in ("in", "on", "inside") and not _names_a_place(phrase, places or []):
+        bare = head in ("in", "on", "inside") and not SIDE_OF.match(phrase)
+        if bare and not _names_a_place(phrase, places or []):
             continue
         return phrase
     return ""

@@ -47,7 +47,10 @@ def knowledge_base() -> tuple[ObjectKnowledge, ...]:
 def lookup(name: str) -> ObjectKnowledge | None:
     """The entry whose name or synonym is `name` (stem-insensitive)."""
     tokens = tuple(content_tokens(name))
+    joined = "".join(tokens)  # "arm chair" is "armchair"
     for entry in knowledge_base():
-        if any(tuple(content_tokens(n)) == tokens for n in entry.names):
-            return entry
+        for known in entry.names:
+            known_tokens = tuple(content_tokens(known))
+            if known_tokens == tokens or "".join(known_tokens) == joined:
+                return entry
     return None

@@ -1,0 +1,162 @@
+"""The offline Reasoning-VLM and `nava3 reason`."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from nava3_bt.models.instruction_text import content_tokens, spatial_qualifier
+from nava3_bt.models.interfaces import RegionOption
+from nava3_bt.models.offline_reasoner import OfflineReasoner, UnknownInstruction, split_name
+from nava3_bt.models.sentence_embeddings import shared_embedder
+
+ROOT = Path(__file__).resolve().parents[1]
+REGIONS = [
+    RegionOption("Tea Room", "room", ()),
+    RegionOption("left side of the tea room", "region", (), room="Tea Room"),
+    RegionOption("Workstation", "room", ()),
+    RegionOption("Balcony", "room", ()),
+    RegionOption("Meeting Room A", "room", ()),
+]
+
+
+@pytest.fixture(scope="module")
+def reasoner() -> OfflineReasoner:
+    return OfflineReasoner(embedder=shared_embedder())
+
+
+def test_measure_words_and_qualifiers() -> None:
+    assert content_tokens("I want a cup of coffee") == ["coffee"]
+    assert spatial_qualifier("bring me the cup by the window") == "by the window"
+    assert (
+        spatial_qualifier("the fruit on the left side of the tea room, please")
+        == "on the left side of the tea room"
+    )
+    assert spatial_qualifier("turn on the light") == ""  # "on" that is not a place
+
+
+@pytest.mark.parametrize(
+    ("instruction", "target", "first"),
+    [
+        ("I want a cup of coffee", "coffee machine", "Tea Room"),
+        ("Help me hang out the clothes", "clothes hanger", "Balcony"),
+        ("I need to print my slides", "printer", "Workstation"),
+        (
+            "I want to eat the fruit on the left side of the tea room",
+            "fruit",
+            "left side of the tea room",
+        ),
+    ],
+)
+def test_goal_inference(
+    reasoner: OfflineReasoner, instruction: str, target: str, first: str
+) -> None:
+    goal = reasoner.infer_goal(instruction, REGIONS, None)
+    assert goal.target_object == target
+    assert goal.ranked_regions[0] == first
+    assert set(goal.ranked_regions) >= {"Tea Room", "Workstation", "Balcony", "Meeting Room A"}
+    assert goal.rationale.startswith(f"To do '{instruction}'")
+
+
+def test_spatial_qualifier_goes_into_the_query(reasoner: OfflineReasoner) -> None:
+    goal = reasoner.infer_goal("bring me the cup by the window", REGIONS, None)
+    assert (goal.target_object, goal.query) == ("cup", "cup by the window")
+
+
+def test_a_named_region_comes_first_even_against_priors(reasoner: OfflineReasoner) -> None:
+    goal = reasoner.infer_goal("I want a cup of coffee from meeting room A", REGIONS, None)
+    assert goal.ranked_regions[0] == "Meeting Room A"
+
+
+def test_closed_vocabulary_answers_with_the_callers_names(reasoner: OfflineReasoner) -> None:
+    closed = OfflineReasoner(
+        embedder=shared_embedder(), vocabulary=["CoffeeMachine", "Bed", "Toaster"]
+    )
+    assert closed.infer_goal("I need caffeine", [], None).target_object == "CoffeeMachine"
+    assert closed.infer_goal("I want some toast", [], None).target_object == "Toaster"
+    assert split_name("TVStand") == "tv stand" and split_name("garbage_can") == "garbage can"
+
+
+def test_empty_and_meaningless_instructions(reasoner: OfflineReasoner) -> None:
+    with pytest.raises(UnknownInstruction, match="empty"):
+        reasoner.infer_goal("   ", REGIONS, None)
+    with pytest.raises(UnknownInstruction):
+        OfflineReasoner().infer_goal("qwxz blorp", REGIONS, None)  # lexical only: no word in common
+
+
+def test_room_priors_come_from_procthor_for_household_rooms(reasoner: OfflineReasoner) -> None:
+    rooms = [
+        RegionOption(label, "room", ())
+        for label in ("Bedroom", "Bathroom", "Kitchen", "Living Room")
+    ]
+    assert reasoner.infer_goal("I need to make toast", rooms, None).ranked_regions[0] == "Kitchen"
+    assert reasoner.infer_goal("the toilet is blocked", rooms, None).ranked_regions[0] == "Bathroom"
+
+
+def test_demand_dev_set_beats_the_plain_embedding_baseline() -> None:
+    """Hand-written household demands over AI2-THOR's vocabulary (not the office's objects)."""
+    result = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks/bench_reasoner.py")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    accuracy = {}
+    for line in result.stdout.splitlines():
+        label, _, rest = line.partition(" top-1 ")
+        if rest:
+            accuracy[label.strip()] = float(rest.split("=")[1].split("%")[0]) / 100
+    assert accuracy["offline reasoner"] >= 0.8
+    assert accuracy["offline reasoner"] > accuracy["embedding of names (baseline)"]
+
+
+def _nava3(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "nava3_bt.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_nava3_reason_batch_keeps_input_order_and_restricts_to_objects(tmp_path: Path) -> None:
+    batch = tmp_path / "batch.jsonl"
+    batch.write_text(
+        '{"instruction": "I want a cup of coffee"}\n"I need to wash my hands"\n\n"I want to lie down and rest"\n'
+    )
+    result = _nava3(
+        "reason",
+        "--batch",
+        str(batch),
+        "--world",
+        "office",
+        "--objects",
+        "coffee machine,sink,sofa,printer",
+        "--json",
+    )
+    assert result.returncode == 0, result.stderr
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [r["instruction"] for r in rows] == [
+        "I want a cup of coffee",
+        "I need to wash my hands",
+        "I want to lie down and rest",
+    ]
+    assert [r["target_object"] for r in rows] == ["coffee machine", "sink", "sofa"]
+    assert rows[0]["regions"][0] == "Tea Room"
+    assert set(rows[0]) >= {"instruction", "target_object", "query", "regions", "rationale"}
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        ("not json\n", "batch.jsonl:1: not JSON"),
+        ('{"text": "x"}\n', 'batch.jsonl:1: expected {"instruction"'),
+    ],
+)
+def test_nava3_reason_bad_batch_is_one_line(tmp_path: Path, content: str, expected: str) -> None:
+    batch = tmp_path / "batch.jsonl"
+    batch.write_text(content)
+    result = _nava3("reason", "--batch", str(batch), "--json")
+    assert result.returncode == 2 and expected in result.stderr and "Traceback" not in result.stderr
