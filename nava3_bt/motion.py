@@ -19,6 +19,8 @@ from nava3_bt.planning import GridPlanner
 Status = py_trees.common.Status
 Point2 = tuple[float, float]
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
+BACK_UP_SPEED = 0.15  # m/s
+BACK_UP_SECONDS = 1.5
 
 
 @dataclass
@@ -40,6 +42,7 @@ class PathDrive:
         self._plan_call: ModelCall | None = None
         self._follower: PurePursuit | None = None
         self._replans = 0
+        self._backing_up_until: float | None = None
         self._best_remaining = math.inf
         self._last_progress = 0.0
         self.path_length = 0.0
@@ -47,6 +50,7 @@ class PathDrive:
     def start(self, goal: Point2) -> None:
         self.goal = goal
         self._replans = 0
+        self._backing_up_until = None
         self._request_plan()
 
     def _request_plan(self) -> None:
@@ -80,15 +84,29 @@ class PathDrive:
         now = self.clock.now()
         if remaining < self._best_remaining - 0.05:
             self._best_remaining, self._last_progress = remaining, now
-        blocked = self.base.health().collided or now - self._last_progress > STALL_SECONDS
-        if blocked:
+        if self._backing_up_until is not None:
+            if now < self._backing_up_until:
+                self.base.set_velocity(-BACK_UP_SPEED, 0.0)
+                return DriveOutcome(Status.RUNNING, "backing away from an obstacle")
+            self._backing_up_until = None
+            self.base.stop()
+            self._request_plan()
+            return DriveOutcome(
+                Status.RUNNING, f"blocked, replanning ({self._replans}/{self.max_replans})"
+            )
+        collided = self.base.health().collided
+        if collided or now - self._last_progress > STALL_SECONDS:
             self.base.stop()
             if self._replans >= self.max_replans:
                 return DriveOutcome(Status.FAILURE, "path blocked")
             self._replans += 1
+            if collided:
+                # Nav2's BackUp recovery: leave the contact before planning again.
+                self._backing_up_until = now + BACK_UP_SECONDS
+                return DriveOutcome(Status.RUNNING, "backing away from an obstacle")
             self._request_plan()
             return DriveOutcome(
-                Status.RUNNING, f"blocked, replanning ({self._replans}/{self.max_replans})"
+                Status.RUNNING, f"stalled, replanning ({self._replans}/{self.max_replans})"
             )
         command = self._follower.command(pose)
         self.base.set_velocity(command.linear, command.angular, command.lateral)
@@ -99,4 +117,5 @@ class PathDrive:
             self._plan_call.cancel()
             self._plan_call = None
         self._follower = None
+        self._backing_up_until = None
         self.base.stop()

@@ -13,7 +13,7 @@ Point2 = tuple[float, float]
 
 @dataclass(frozen=True)
 class FollowerSettings:
-    lookahead: float = 0.5  # m
+    lookahead: float = 0.3  # m: short, so corners are not cut into furniture
     max_linear: float = 0.6  # m/s
     max_angular: float = 1.2  # rad/s
     goal_tolerance: float = 0.15  # m

@@ -18,10 +18,10 @@ Point2 = tuple[float, float]
 @dataclass(frozen=True)
 class PlannerSettings:
     robot_radius: float = 0.3
-    safety_margin: float = 0.05  # m added to the radius: cells closer than this are blocked
+    safety_margin: float = 0.1  # m added to the radius: cells closer than this are blocked
     comfort_distance: float = 0.6  # m from obstacles below which a cell costs extra
     comfort_weight: float = 4.0  # extra cost per cell at zero clearance (A* weights >= 1)
-    waypoint_spacing: float = 0.25  # m between the points of a returned path
+    waypoint_spacing: float = 0.15  # m between the points of a returned path
 
 
 class GridPlanner:
@@ -74,7 +74,12 @@ class GridPlanner:
         return (float(centers[best, 0]), float(centers[best, 1]))
 
     def reachable(self, start: Point2, goal: Point2) -> bool:
-        a, b = self._cell(start), self._cell(goal)
+        """Whether a path exists; the start is snapped to free space as `plan` does, since a
+        robot that has just touched an obstacle stands closer to it than the inflation."""
+        snapped = self.nearest_traversable(start)
+        if snapped is None:
+            return False
+        a, b = self._cell(snapped), self._cell(goal)
         if a is None or b is None or not self.traversable[a] or not self.traversable[b]:
             return False
         return bool(self._components[a] == self._components[b])
