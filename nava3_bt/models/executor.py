@@ -28,18 +28,25 @@ class CallRecord:
 
 @dataclass
 class ModelCall:
+    """A submitted call. It stays outstanding until its leaf has taken the result (or
+    cancelled it), so the sim runner can hold sim time still until then, however fast the
+    worker was: that keeps simulated missions deterministic."""
+
     future: Future
     record: CallRecord
     cancelled: threading.Event = field(default_factory=threading.Event)
+    taken: threading.Event = field(default_factory=threading.Event)
 
     def done(self) -> bool:
         return self.future.done()
 
     def result(self) -> Any:
+        self.taken.set()
         return self.future.result()
 
     def cancel(self) -> None:
         self.cancelled.set()
+        self.taken.set()
         self.future.cancel()
 
 
@@ -50,7 +57,7 @@ class ModelExecutor:
         self.latency = latency
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="nava3-model")
         self.records: list[CallRecord] = []
-        self._outstanding: set[Future] = set()
+        self._outstanding: list[ModelCall] = []
         self._lock = threading.Lock()
 
     def submit(
@@ -77,21 +84,22 @@ class ModelExecutor:
                 record.seconds = time.monotonic() - start
 
         future = self._pool.submit(run)
+        call = ModelCall(future=future, record=record, cancelled=cancelled)
         with self._lock:
             self.records.append(record)
-            self._outstanding.add(future)
-        return ModelCall(future=future, record=record, cancelled=cancelled)
+            self._outstanding.append(call)
+        return call
 
     def pending(self) -> bool:
-        """Whether any call is still queued or running."""
+        """Whether any call is queued, running, or finished but not yet taken by its leaf."""
         with self._lock:
-            self._outstanding = {f for f in self._outstanding if not f.done()}
+            self._outstanding = [c for c in self._outstanding if not c.taken.is_set()]
             return bool(self._outstanding)
 
     def wait_idle(self, timeout: float | None = None) -> None:
-        """Block until no call is outstanding (the sim runner freezes sim time meanwhile)."""
+        """Block until every outstanding call has finished running (taken or not)."""
         with self._lock:
-            futures = list(self._outstanding)
+            futures = [c.future for c in self._outstanding]
         for future in futures:
             with contextlib.suppress(Exception):  # cancelled or timed out: the leaf handles it
                 future.exception(timeout=timeout)
