@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.mission_context import MissionContext
 
 
 class EStopGuard(MissionLeaf):
@@ -29,7 +30,7 @@ class BaseHealthGuard(MissionLeaf):
 class MissionTimeout(MissionLeaf):
     """Times the mission from this guard's first tick, on the mission clock."""
 
-    def __init__(self, name: str, context) -> None:
+    def __init__(self, name: str, context: MissionContext) -> None:
         super().__init__(name, context)
         self._deadline: float | None = None
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.models.interfaces import RegionOption
 
 
 class SelectRegion(MissionLeaf):
@@ -40,7 +41,7 @@ class SelectRegion(MissionLeaf):
         self.bb.search_exhausted = True
         return self.fail(f"target not found after exploring {len(visited)} regions")
 
-    def _covered(self, region, visited: list[str]) -> bool:
+    def _covered(self, region: RegionOption, visited: list[str]) -> bool:
         """A room whose finer region was searched counts as visited, and vice versa."""
         for label in visited:
             other = self.context.region(label)

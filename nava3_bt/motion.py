@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import py_trees
 
+from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
 from nava3_bt.models.executor import ModelCall, ModelExecutor
 from nava3_bt.path_following import PurePursuit
@@ -31,7 +32,13 @@ class DriveOutcome:
 
 class PathDrive:
     def __init__(
-        self, *, base: Base, planner: GridPlanner, compute: ModelExecutor, clock, max_replans: int
+        self,
+        *,
+        base: Base,
+        planner: GridPlanner,
+        compute: ModelExecutor,
+        clock: Clock,
+        max_replans: int,
     ) -> None:
         self.base = base
         self.planner = planner
@@ -45,7 +52,6 @@ class PathDrive:
         self._backing_up_until: float | None = None
         self._best_remaining = math.inf
         self._last_progress = 0.0
-        self.path_length = 0.0
 
     def start(self, goal: Point2) -> None:
         self.goal = goal

@@ -6,9 +6,11 @@ import argparse
 import json
 import math
 import sys
+from typing import TextIO
 
 import py_trees
 
+from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.errors import UserError
 from nava3_bt.mission_context import MissionSettings
@@ -108,7 +110,7 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
 class ProgressView(py_trees.visitors.VisitorBase):
     """A tree visitor that prints each leaf that finishes and what the running leaf is doing."""
 
-    def __init__(self, clock, stream=sys.stdout) -> None:
+    def __init__(self, clock: Clock, stream: TextIO = sys.stdout) -> None:
         super().__init__(full=False)
         self.clock = clock
         self.stream = stream

@@ -16,6 +16,7 @@ from nava3_bt.errors import UserError
 from nava3_bt.frames import CameraMount, world_from_base
 from nava3_bt.images import colorize_depth, colorize_instances, write_rgb
 from nava3_bt.mapping.map_directory import write_map_directory
+from nava3_bt.sim_stubs.world import World
 
 SIM_NOTE = "SIMULATED: rendered from the world model, not a real sensor"
 
@@ -152,7 +153,7 @@ def parse_pose(text: str) -> Pose2D:
     return Pose2D(x, y, math.radians(yaw))
 
 
-def _load(name: str):  # -> World
+def _load(name: str) -> World:
     from nava3_bt.sim_stubs.world_file import load_world
 
     return load_world(name)
@@ -161,7 +162,7 @@ def _load(name: str):  # -> World
 def render_command(args: argparse.Namespace) -> int:
     from nava3_bt.sim_stubs.renderer import Renderer
     from nava3_bt.sim_stubs.scene import SceneGeometry
-    from nava3_bt.sim_stubs.sim_camera import DepthNoise, SimCamera
+    from nava3_bt.sim_stubs.sim_camera import DepthNoise, add_depth_noise
 
     if args.width <= 0 or args.height <= 0 or args.fx <= 0 or args.fy <= 0:
         raise UserError("--width, --height, --fx and --fy must be positive")
@@ -194,7 +195,7 @@ def render_command(args: argparse.Namespace) -> int:
     depth = view.depth
     if args.depth_noise:
         rng = np.random.default_rng(args.seed)
-        depth = SimCamera._noisy(depth, DepthNoise(seed=args.seed), rng)
+        depth = add_depth_noise(depth, DepthNoise(seed=args.seed), rng)
     out: Path = args.out
     _make_dir(out)
     write_rgb(out / "rgb.png", view.rgb)

@@ -20,7 +20,7 @@ from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.offline_reasoner import OfflineReasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.planning import GridPlanner, PlannerSettings
-from nava3_bt.runner import MissionRunner
+from nava3_bt.runner import MissionRunner, RunOutcome
 from nava3_bt.sim_stubs.mission_evaluation import evaluate
 from nava3_bt.sim_stubs.sim_camera import DepthNoise
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
@@ -165,7 +165,7 @@ class SimMission:
             self.compute.shutdown()
         return self._report(outcome)
 
-    def _report(self, outcome) -> MissionReport:
+    def _report(self, outcome: RunOutcome) -> MissionReport:
         state = py_trees.blackboard.Blackboard.storage
         goal = state.get(f"{NAMESPACE}/goal")
         detection = state.get(f"{NAMESPACE}/detection")

@@ -26,7 +26,7 @@ from typing import Any
 
 from nava3_bt.errors import WorldError
 from nava3_bt.sim_stubs.world import Area, Box, Solid, SpawnArea, Wall, World
-from nava3_bt.sim_stubs.world_file import _Problem, validate
+from nava3_bt.sim_stubs.world_file import WorldProblem, validate
 
 WALL_THICKNESS = 0.1
 MIN_SIZE = 0.01  # m: flat wall-mounted things get a sliver of thickness
@@ -183,6 +183,6 @@ def load_ithor_world(scene: str) -> World:
         # AI2-THOR nests things (drawers in counters, cups on shelves inside cabinets), so
         # overlaps are real data here and not checked; everything else is.
         validate(world, tolerance=OUTSIDE_TOLERANCE, check_overlaps=False)
-    except _Problem as problem:
+    except WorldProblem as problem:
         raise WorldError(f"iTHOR scene {scene}: {problem.path}: {problem.message}") from None
     return world

@@ -61,7 +61,7 @@ class SimCamera(Camera):
         view = self._renderer.render(world_from_camera)
         depth = view.depth
         if self._noise is not None and self._rng is not None:
-            depth = self._noisy(depth, self._noise, self._rng)
+            depth = add_depth_noise(depth, self._noise, self._rng)
         return RGBDFrame(
             rgb=view.rgb,
             depth=depth,
@@ -74,13 +74,14 @@ class SimCamera(Camera):
     def close(self) -> None:
         pass
 
-    @staticmethod
-    def _noisy(depth: np.ndarray, noise: DepthNoise, rng: np.random.Generator) -> np.ndarray:
-        noisy = depth + rng.standard_normal(depth.shape, dtype=np.float32) * (
-            noise.sigma_at_1m * depth * depth
-        )
-        invalid = (rng.random(depth.shape, dtype=np.float32) < noise.dropout) | ~(
-            (noisy >= noise.min_range) & (noisy <= noise.max_range)
-        )
-        noisy[invalid] = np.nan
-        return noisy.astype(np.float32)
+
+def add_depth_noise(depth: np.ndarray, noise: DepthNoise, rng: np.random.Generator) -> np.ndarray:
+    """Depth with D435-like error and dropouts; invalid pixels become NaN."""
+    noisy = depth + rng.standard_normal(depth.shape, dtype=np.float32) * (
+        noise.sigma_at_1m * depth * depth
+    )
+    invalid = (rng.random(depth.shape, dtype=np.float32) < noise.dropout) | ~(
+        (noisy >= noise.min_range) & (noisy <= noise.max_range)
+    )
+    noisy[invalid] = np.nan
+    return noisy.astype(np.float32)

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 from scipy import ndimage
+from shapely.geometry import Point, Polygon
 
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.models.instruction_text import SPATIAL, content_tokens
@@ -49,8 +50,6 @@ class SimPointer(PointingModel):
 
     def exploration_point(self, view: LocalView, target: str) -> str:
         """The point of the region farthest from everywhere already visited (frontier-like)."""
-        from shapely.geometry import Point, Polygon
-
         polygon = Polygon(view.region_polygon) if view.region_polygon else None
         height, width = view.image.shape[:2]
         best, best_score = None, -1.0

@@ -82,7 +82,7 @@ def _to_python(node: yaml.Node, path: str, lines: _Lines) -> Any:
             key = str(key_node.value)
             child = f"{path}.{key}" if path else key
             if key in out:
-                raise _Problem(child, f"key {key!r} appears twice")
+                raise WorldProblem(child, f"key {key!r} appears twice")
             out[key] = _to_python(value_node, child, lines)
         return out
     if isinstance(node, yaml.SequenceNode):
@@ -90,7 +90,9 @@ def _to_python(node: yaml.Node, path: str, lines: _Lines) -> Any:
     return yaml.safe_load(yaml.serialize(node))
 
 
-class _Problem(Exception):
+class WorldProblem(Exception):
+    """A problem at a key path of a world document; loaders turn it into a WorldError line."""
+
     def __init__(self, path: str, message: str) -> None:
         super().__init__(message)
         self.path = path
@@ -102,7 +104,7 @@ class _Section:
 
     def __init__(self, data: Any, path: str) -> None:
         if not isinstance(data, dict):
-            raise _Problem(path, f"expected a mapping, got {_kind(data)}")
+            raise WorldProblem(path, f"expected a mapping, got {_kind(data)}")
         self.data = data
         self.path = path
         self.seen: set[str] = set()
@@ -119,10 +121,10 @@ class _Section:
                     key, [k for k in self.data if k not in self.seen], n=1
                 )
                 if typo:
-                    raise _Problem(
+                    raise WorldProblem(
                         self.key_path(typo[0]), f"unknown key {typo[0]!r} (did you mean {key!r}?)"
                     )
-                raise _Problem(self.path, f"missing required key {key!r}")
+                raise WorldProblem(self.path, f"missing required key {key!r}")
             return default
         return convert(self.data[key], self.key_path(key))
 
@@ -132,7 +134,7 @@ class _Section:
                 close = difflib.get_close_matches(key, sorted(self.seen), n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
                 known = ", ".join(sorted(self.seen))
-                raise _Problem(self.key_path(key), f"unknown key {key!r}{hint}; known: {known}")
+                raise WorldProblem(self.key_path(key), f"unknown key {key!r}{hint}; known: {known}")
 
 
 def _kind(value: Any) -> str:
@@ -141,40 +143,40 @@ def _kind(value: Any) -> str:
 
 def _number(value: Any, path: str) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise _Problem(path, f"expected a number, got {value!r}")
+        raise WorldProblem(path, f"expected a number, got {value!r}")
     return float(value)
 
 
 def _positive(value: Any, path: str) -> float:
     number = _number(value, path)
     if number <= 0.0:
-        raise _Problem(path, f"must be > 0, got {value!r}")
+        raise WorldProblem(path, f"must be > 0, got {value!r}")
     return number
 
 
 def _non_negative(value: Any, path: str) -> float:
     number = _number(value, path)
     if number < 0.0:
-        raise _Problem(path, f"must be >= 0, got {value!r}")
+        raise WorldProblem(path, f"must be >= 0, got {value!r}")
     return number
 
 
 def _text(value: Any, path: str) -> str:
     if not isinstance(value, str) or not value.strip():
-        raise _Problem(path, f"expected non-empty text, got {value!r}")
+        raise WorldProblem(path, f"expected non-empty text, got {value!r}")
     return value.strip()
 
 
 def _flag(value: Any, path: str) -> bool:
     if not isinstance(value, bool):
-        raise _Problem(path, f"expected true or false, got {value!r}")
+        raise WorldProblem(path, f"expected true or false, got {value!r}")
     return value
 
 
 def _numbers(count: int) -> Callable[[Any, str], tuple[float, ...]]:
     def convert(value: Any, path: str) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != count:
-            raise _Problem(path, f"expected a list of {count} numbers, got {value!r}")
+            raise WorldProblem(path, f"expected a list of {count} numbers, got {value!r}")
         return tuple(_number(v, f"{path}[{i}]") for i, v in enumerate(value))
 
     return convert
@@ -188,17 +190,17 @@ def _polygon(value: Any, path: str) -> tuple[Point2, ...]:
         x1, y1 = rect.get("max", _numbers(2))
         rect.done()
         if x1 <= x0 or y1 <= y0:
-            raise _Problem(path, "rectangle max must be greater than min on both axes")
+            raise WorldProblem(path, "rectangle max must be greater than min on both axes")
         points: tuple[Point2, ...] = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
     elif isinstance(value, list) and len(value) >= 3:
         points = tuple(_numbers(2)(p, f"{path}[{i}]") for i, p in enumerate(value))  # type: ignore[misc]
     else:
-        raise _Problem(
+        raise WorldProblem(
             path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}"
         )
     shape = Polygon(points)
     if not shape.is_valid or shape.area <= 0.0:
-        raise _Problem(path, "polygon is degenerate or crosses itself")
+        raise WorldProblem(path, "polygon is degenerate or crosses itself")
     return points
 
 
@@ -211,19 +213,19 @@ def _color(value: Any, path: str) -> Color:
             except ValueError:
                 pass
         names = ", ".join(sorted(NAMED_COLORS))
-        raise _Problem(
+        raise WorldProblem(
             path, f"unknown colour {value!r}: use '#rrggbb', [r, g, b] 0-255 or one of {names}"
         )
     rgb = _numbers(3)(value, path)
     if any(not 0.0 <= c <= 255.0 for c in rgb):
-        raise _Problem(path, "colour components must be within 0-255")
+        raise WorldProblem(path, "colour components must be within 0-255")
     return tuple(c / 255.0 for c in rgb)  # type: ignore[return-value]
 
 
 def _choice(options: tuple[str, ...]) -> Callable[[Any, str], str]:
     def convert(value: Any, path: str) -> str:
         if value not in options:
-            raise _Problem(path, f"expected one of {', '.join(options)}, got {value!r}")
+            raise WorldProblem(path, f"expected one of {', '.join(options)}, got {value!r}")
         return value
 
     return convert
@@ -231,7 +233,7 @@ def _choice(options: tuple[str, ...]) -> Callable[[Any, str], str]:
 
 def _list(value: Any, path: str) -> list[Any]:
     if not isinstance(value, list):
-        raise _Problem(path, f"expected a list, got {_kind(value)}")
+        raise WorldProblem(path, f"expected a list, got {_kind(value)}")
     return value
 
 
@@ -271,7 +273,7 @@ class _Parser:
         )
         top.done()
         if not areas:
-            raise _Problem("areas", "a world needs at least one area")
+            raise WorldProblem("areas", "a world needs at least one area")
         world = World(
             name=name,
             description=description,
@@ -323,21 +325,21 @@ class _Parser:
         )
         section.done()
         if wall.length <= 0.0:
-            raise _Problem(path, "wall has zero length ('from' equals 'to')")
+            raise WorldProblem(path, "wall has zero length ('from' equals 'to')")
         spans = sorted((o.at - o.width / 2.0, o.at + o.width / 2.0) for o in wall.openings)
         for (_, s1), (t0, _) in itertools.pairwise(spans):
             if t0 < s1:
-                raise _Problem(
+                raise WorldProblem(
                     path, f"openings overlap between {t0:.2f} m and {s1:.2f} m along the wall"
                 )
         for o in wall.openings:
             if o.at - o.width / 2.0 < 0.0 or o.at + o.width / 2.0 > wall.length:
-                raise _Problem(
+                raise WorldProblem(
                     path,
                     f"{o.kind} at {o.at} m (width {o.width} m) does not fit in the {wall.length:.2f} m wall",
                 )
             if o.sill + o.height > wall.height:
-                raise _Problem(
+                raise WorldProblem(
                     path, f"{o.kind} at {o.at} m is taller than the wall ({wall.height} m)"
                 )
         return wall
@@ -368,19 +370,19 @@ class _Parser:
         section.done()
         if shape == "mesh":
             if mesh is None:
-                raise _Problem(path, "shape 'mesh' needs a 'mesh' file")
+                raise WorldProblem(path, "shape 'mesh' needs a 'mesh' file")
             if size is None:
                 size = _mesh_size(mesh, section.key_path("mesh"))
         elif mesh is not None:
-            raise _Problem(
+            raise WorldProblem(
                 section.key_path("mesh"), f"'mesh' is only for shape 'mesh', not {shape!r}"
             )
         if size is None:
-            raise _Problem(path, "missing required key 'size'")
+            raise WorldProblem(path, "missing required key 'size'")
         if any(s <= 0.0 for s in size):
-            raise _Problem(section.key_path("size"), f"sizes must be > 0, got {list(size)}")
+            raise WorldProblem(section.key_path("size"), f"sizes must be > 0, got {list(size)}")
         if shape == "cylinder" and not math.isclose(size[0], size[1], rel_tol=1e-6):
-            raise _Problem(
+            raise WorldProblem(
                 section.key_path("size"), "a cylinder needs equal x and y sizes (its diameter)"
             )
         box = Box(x=x, y=y, yaw=math.radians(yaw_deg), z=z, size=size)
@@ -406,7 +408,7 @@ class _Parser:
     def mesh_path(self, value: Any, path: str) -> Path:
         mesh = (self.path.parent / _text(value, path)).resolve()
         if not mesh.is_file():
-            raise _Problem(path, f"mesh file {str(value)!r} not found (looked for {mesh})")
+            raise WorldProblem(path, f"mesh file {str(value)!r} not found (looked for {mesh})")
         return mesh
 
 
@@ -415,13 +417,13 @@ def _mesh_size(mesh: Path, path: str) -> tuple[float, float, float]:
 
     legacy = o3d.io.read_triangle_mesh(str(mesh))
     if len(legacy.triangles) == 0:
-        raise _Problem(path, f"mesh file {mesh.name!r} has no triangles open3d can read")
+        raise WorldProblem(path, f"mesh file {mesh.name!r} has no triangles open3d can read")
     extent = legacy.get_axis_aligned_bounding_box().get_extent()
     return (float(extent[0]), float(extent[1]), float(extent[2]))
 
 
 def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True) -> None:
-    """Check the world's consistency; raises `_Problem` with the offending key path."""
+    """Check the world's consistency; raises `WorldProblem` with the offending key path."""
     seen_ids: dict[str, str] = {}
     for index, area in enumerate(world.areas):
         _unique(seen_ids, area.id, f"areas[{index}].id", "area id")
@@ -432,14 +434,16 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
             key = f"areas[{index}].regions[{r_index}]"
             _unique(labels, region.label.lower(), f"{key}.label", "region label")
             if not area.shape.buffer(tolerance).covers(region.shape):
-                raise _Problem(
+                raise WorldProblem(
                     f"{key}.polygon",
                     f"region {region.label!r} reaches outside its area {area.label!r}",
                 )
     for i, a in enumerate(world.areas):
         for b in world.areas[i + 1 :]:
             if a.shape.buffer(-tolerance).intersects(b.shape.buffer(-tolerance)):
-                raise _Problem(f"areas[{i}].polygon", f"areas {a.label!r} and {b.label!r} overlap")
+                raise WorldProblem(
+                    f"areas[{i}].polygon", f"areas {a.label!r} and {b.label!r} overlap"
+                )
     footprint = world.footprint.buffer(tolerance)
     solid_paths = _solid_paths(world)
     instance_ids: dict[str, str] = {}
@@ -447,17 +451,17 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
     for solid, path in zip(world.solids, solid_paths, strict=True):
         _unique(instance_ids, solid.id, f"{path}.id", "instance id")
         if not footprint.covers(Point(solid.box.x, solid.box.y)):
-            raise _Problem(
+            raise WorldProblem(
                 f"{path}.pose",
                 f"{solid.id!r} at ({solid.box.x:g}, {solid.box.y:g}) is outside every area",
             )
         if solid.inside is not None and solid.inside not in all_ids:
-            raise _Problem(
+            raise WorldProblem(
                 f"{path}.inside", f"{solid.id!r} is inside unknown instance {solid.inside!r}"
             )
     for index, spawn in enumerate(world.spawn_areas):
         if not footprint.covers(spawn.shape):
-            raise _Problem(
+            raise WorldProblem(
                 f"spawn_areas[{index}].polygon",
                 f"spawn area {spawn.label!r} reaches outside every area",
             )
@@ -467,7 +471,7 @@ def validate(world: World, tolerance: float = 0.02, check_overlaps: bool = True)
 
 def _unique(seen: dict[str, str], value: str, path: str, what: str) -> None:
     if value in seen:
-        raise _Problem(path, f"{what} {value!r} is used twice (first at {seen[value]})")
+        raise WorldProblem(path, f"{what} {value!r} is used twice (first at {seen[value]})")
     seen[value] = path
 
 
@@ -508,7 +512,7 @@ def _check_overlaps(world: World, tolerance: float, solid_paths: list[str]) -> N
         if z_overlap > tolerance:
             # Name the solid declared later: it is the one most likely just added.
             path = path_a if id_b.startswith("wall ") else path_b
-            raise _Problem(path, f"{id_a} and {id_b} overlap by more than {tolerance} m")
+            raise WorldProblem(path, f"{id_a} and {id_b} overlap by more than {tolerance} m")
 
 
 def world_path(name_or_path: str) -> Path:
@@ -551,7 +555,7 @@ def load_world_file(path: Path) -> World:
         parser = _Parser(path)
         world, tolerance, check_overlaps = parser.world(data)
         validate(world, tolerance, check_overlaps=check_overlaps)
-    except _Problem as problem:
+    except WorldProblem as problem:
         line = lines.line(problem.path)
         where = f":{line}" if line else ""
         key = f" {problem.path}:" if problem.path else ""
