@@ -84,6 +84,8 @@ class MissionRunner:
                 began = time.perf_counter()
                 self.tree.tick()
                 outcome.tick_seconds.append(time.perf_counter() - began)
+                for worker in (*self.workers, *self.compute):
+                    worker.end_tick()
                 outcome.ticks += 1
                 status = self.tree.root.status
                 if status in (Status.SUCCESS, Status.FAILURE):

@@ -43,6 +43,8 @@ def run(leaf, context, max_ticks: int = 2000) -> Status:
     tree = py_trees.trees.BehaviourTree(root=leaf)
     for _ in range(max_ticks):
         tree.tick()
+        context.models.end_tick()
+        context.compute.end_tick()
         if leaf.status != Status.RUNNING:
             return leaf.status
         context.models.wait_idle(timeout=1.0)
@@ -122,6 +124,7 @@ def test_go_to_waypoint_terminate_stops_the_base(state) -> None:
     tree = py_trees.trees.BehaviourTree(root=leaf)
     for _ in range(20):
         tree.tick()
+        ctx.compute.end_tick()
         ctx.compute.wait_idle(timeout=1.0)
     assert leaf.status == Status.RUNNING and not ctx.base.stopped
     leaf.stop(Status.INVALID)

@@ -36,9 +36,14 @@ class ModelCall:
     record: CallRecord
     cancelled: threading.Event = field(default_factory=threading.Event)
     taken: threading.Event = field(default_factory=threading.Event)
+    visible_from_tick: int = 0
+    executor: ModelExecutor | None = None
 
     def done(self) -> bool:
-        return self.future.done()
+        """Finished, and visible: a result never shows in the tick that asked for it, so a
+        fast worker and a slow one lead the tree through the same ticks."""
+        ticks = self.executor.ticks if self.executor is not None else self.visible_from_tick
+        return ticks >= self.visible_from_tick and self.future.done()
 
     def result(self) -> Any:
         self.taken.set()
@@ -59,6 +64,7 @@ class ModelExecutor:
         self.records: list[CallRecord] = []
         self._outstanding: list[ModelCall] = []
         self._lock = threading.Lock()
+        self.ticks = 0  # advanced by the runner after every tree tick
 
     def submit(
         self, model: str, method: str, prompt: str, fn: Callable[..., Any], *args: Any
@@ -84,11 +90,21 @@ class ModelExecutor:
                 record.seconds = time.monotonic() - start
 
         future = self._pool.submit(run)
-        call = ModelCall(future=future, record=record, cancelled=cancelled)
+        call = ModelCall(
+            future=future,
+            record=record,
+            cancelled=cancelled,
+            visible_from_tick=self.ticks + 1,
+            executor=self,
+        )
         with self._lock:
             self.records.append(record)
             self._outstanding.append(call)
         return call
+
+    def end_tick(self) -> None:
+        """Called after each tree tick: results finished so far become visible."""
+        self.ticks += 1
 
     def pending(self) -> bool:
         """Whether any call is queued, running, or finished but not yet taken by its leaf."""
