@@ -60,14 +60,7 @@ class Approach(MissionLeaf):
                 return self.fail(
                     f"no reachable stand-off pose in sight of the target at ({x:.2f}, {y:.2f})"
                 )
-            ctx = self.context
-            self._drive = PathDrive(
-                base=ctx.base,
-                planner=ctx.planner,
-                compute=ctx.compute,
-                clock=ctx.clock,
-                max_replans=ctx.settings.max_replans,
-            )
+            self._drive = self.path_drive()
             self._drive.start(goal)
         if not self._facing:
             outcome = self._drive.poll()

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.models.interfaces import ExplorationRecord
-from nava3_bt.motion import PathDrive
 
 
 class GoToWaypoint(MissionLeaf):
@@ -12,14 +11,7 @@ class GoToWaypoint(MissionLeaf):
     WRITES = ("history",)
 
     def initialise(self) -> None:
-        ctx = self.context
-        self._drive = PathDrive(
-            base=ctx.base,
-            planner=ctx.planner,
-            compute=ctx.compute,
-            clock=ctx.clock,
-            max_replans=ctx.settings.max_replans,
-        )
+        self._drive = self.path_drive()
         self._drive.start(self.bb.waypoint)
 
     def update(self) -> Status:

@@ -6,6 +6,7 @@ import py_trees
 
 from nava3_bt.blackboard import attach_keys, fail
 from nava3_bt.mission_context import MissionContext
+from nava3_bt.motion import PathDrive
 
 Status = py_trees.common.Status
 
@@ -18,6 +19,17 @@ class MissionLeaf(py_trees.behaviour.Behaviour):
         super().__init__(name=name)
         self.context = context
         self.bb = attach_keys(self, reads=self.READS, writes=(*self.WRITES, "failure_reason"))
+
+    def path_drive(self) -> PathDrive:
+        """A path follower on this mission's base, planner and workers."""
+        ctx = self.context
+        return PathDrive(
+            base=ctx.base,
+            planner=ctx.planner,
+            compute=ctx.compute,
+            clock=ctx.clock,
+            max_replans=ctx.settings.max_replans,
+        )
 
     def fail(self, reason: str) -> Status:
         self.feedback_message = reason
