@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -113,6 +114,11 @@ class SimMission:
             RegionOption(r.label, r.level, r.polygon, r.room) for r in labelled_regions(self.world)
         ]
         inputs = global_inputs(config.variant, regions, self.map.annotated, self.map.topdown)
+        settings = config.settings
+        if inputs.waypoints_per_region is not None:
+            settings = dataclasses.replace(
+                settings, waypoints_per_region=inputs.waypoints_per_region
+            )
         self.models = ModelExecutor(latency=config.model_latency)
         self.compute = ModelExecutor()
         self.context = MissionContext(
@@ -129,7 +135,7 @@ class SimMission:
             global_view=inputs.global_view,
             topdown=self.map.topdown,
             topdown_frame=self.map.image_frame,
-            settings=config.settings,
+            settings=settings,
             rng=np.random.default_rng(config.seed),
         )
         py_trees.blackboard.Blackboard.clear()

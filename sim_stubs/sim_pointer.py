@@ -88,20 +88,15 @@ class SimPointer(PointingModel):
         ]
         if not references:
             return candidates  # a reference we cannot resolve constrains nothing
-        if relation in ("to the left of", "to the right of"):
-            # Left and right as the camera sees them.
+        if relation in CAMERA_RELATIONS:
+            # Left/right and in front of/behind as the camera sees them.
             in_view = [r.index for r in references if (frame.instance_ids == r.index).any()]
             if not in_view:
                 return []
-            ref_column = float(
-                np.mean([np.nonzero(frame.instance_ids == r)[1].mean() for r in in_view])
-            )
-            left = relation == "to the left of"
-            return [
-                i
-                for i in candidates
-                if (np.nonzero(frame.instance_ids == i)[1].mean() < ref_column) == left
-            ]
+            measure = _column if relation in ("to the left of", "to the right of") else _depth
+            reference = float(np.mean([measure(frame, r) for r in in_view]))
+            smaller = relation in ("to the left of", "in front of")
+            return [i for i in candidates if (measure(frame, i) < reference) == smaller]
         ref_centers = [self._center(r.index) for r in references]
         scored = sorted(
             (min(math.dist(self._center(i), c) for c in ref_centers), i) for i in candidates
@@ -158,6 +153,7 @@ class SimPointer(PointingModel):
         return [(float(cols[k]), float(rows[k])) for k in picks]
 
 
+CAMERA_RELATIONS = ("to the left of", "to the right of", "in front of", "behind")
 RELATIONS = (
     "to the left of",
     "to the right of",
@@ -190,3 +186,13 @@ def split_query(query: str) -> tuple[str, str]:
     if match is None or match.start() == 0:
         return text, ""
     return text[: match.start()].strip(), match.group("phrase").strip()
+
+
+def _column(frame: RGBDFrame, index: int) -> float:
+    """Mean image column of an instance: smaller is further left."""
+    return float(np.nonzero(frame.instance_ids == index)[1].mean())
+
+
+def _depth(frame: RGBDFrame, index: int) -> float:
+    """Median depth of an instance: smaller is in front."""
+    return float(np.nanmedian(frame.depth[frame.instance_ids == index]))

@@ -11,12 +11,14 @@ from shapely.ops import unary_union
 from nava3_bt.models.interfaces import RegionOption
 
 VARIANTS = ("full", "no-annotation", "no-room-annotation", "no-map")
+NO_MAP_WAYPOINTS = 12  # without a map the robot can only wander, at more random waypoints
 
 
 @dataclass(frozen=True)
 class GlobalInputs:
     regions: list[RegionOption]
     global_view: np.ndarray | None
+    waypoints_per_region: int | None = None  # None: the mission's setting
 
 
 def global_inputs(
@@ -47,10 +49,9 @@ def global_inputs(
             [*(RegionOption(f.label, "room", f.polygon) for f in fine), *anonymous], topdown
         )
     if variant == "no-map":
-        # No map: the whole floor is one region to wander.
+        # No map: the whole floor is one region, wandered at more random waypoints.
         floor = unary_union([Polygon(r.polygon) for r in rooms])
         hull = floor.convex_hull if floor.geom_type != "Polygon" else floor
-        return GlobalInputs(
-            [RegionOption("anywhere", "room", tuple(hull.exterior.coords)[:-1])], None
-        )
+        anywhere = RegionOption("anywhere", "room", tuple(hull.exterior.coords)[:-1])
+        return GlobalInputs([anywhere], None, waypoints_per_region=NO_MAP_WAYPOINTS)
     raise ValueError(f"unknown tree variant {variant!r}: use one of {', '.join(VARIANTS)}")

@@ -1,0 +1,53 @@
+"""SIMULATED perception: the sim pointer resolves categories and spatial qualifiers on real renders."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from nava3_bt.drivers.base import Pose2D
+from nava3_bt.models.point_parsing import parse_points
+from nava3_bt.sim_stubs.sim_pointer import SimPointer, split_query
+from nava3_bt.sim_stubs.simulator import Simulator
+from nava3_bt.sim_stubs.world_file import load_world
+
+
+@pytest.fixture(scope="module")
+def office():
+    return load_world("office")
+
+
+def _pointed(office, pose: Pose2D, query: str) -> set[str]:
+    sim = Simulator(office, start=pose)
+    frame = sim.camera.capture()
+    reply = SimPointer(office, sim.geometry).point(frame, query)
+    points = parse_points(reply, 640, 480).points
+    if points:
+        assert 5 <= len(points) <= 8
+    return {
+        sim.geometry.instance(int(frame.instance_ids[round(y), round(x)])).id for x, y in points
+    }
+
+
+def test_categories_and_left_of_as_the_camera_sees_it(office) -> None:
+    counter = Pose2D(11.0, 7.2, math.radians(80))
+    assert _pointed(office, counter, "coffee machine") == {"coffee_machine"}
+    assert _pointed(office, counter, "kettle to the left of the microwave") == {"kettle"}
+    assert _pointed(office, counter, "microwave to the left of the kettle") == set()
+    assert _pointed(office, counter, "washing machine") == set()  # not in view: "[]"
+
+
+def test_fruit_on_the_left_side_of_the_tea_room(office) -> None:
+    sofa_corner = Pose2D(8.6, 6.9, math.radians(50))
+    assert _pointed(office, sofa_corner, "fruit on the left side of the tea room") <= {
+        "apple_tea_left",
+        "orange_tea_left",
+    }
+    assert _pointed(office, sofa_corner, "fruit on the left side of the tea room")
+    assert _pointed(office, sofa_corner, "fruit on the right side of the tea room") == set()
+
+
+def test_split_query() -> None:
+    assert split_query("cup by the window") == ("cup", "by the window")
+    assert split_query("coffee machine") == ("coffee machine", "")
