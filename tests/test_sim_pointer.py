@@ -39,13 +39,13 @@ def test_categories_and_left_of_as_the_camera_sees_it(office) -> None:
 
 
 def test_fruit_on_the_left_side_of_the_tea_room(office) -> None:
-    sofa_corner = Pose2D(8.6, 6.9, math.radians(50))
-    assert _pointed(office, sofa_corner, "fruit on the left side of the tea room") <= {
+    beside_tea_table = Pose2D(10.6, 7.2, math.radians(150))
+    assert _pointed(office, beside_tea_table, "fruit on the left side of the tea room") <= {
         "apple_tea_left",
         "orange_tea_left",
     }
-    assert _pointed(office, sofa_corner, "fruit on the left side of the tea room")
-    assert _pointed(office, sofa_corner, "fruit on the right side of the tea room") == set()
+    assert _pointed(office, beside_tea_table, "fruit on the left side of the tea room")
+    assert _pointed(office, beside_tea_table, "fruit on the right side of the tea room") == set()
 
 
 def test_split_query() -> None:
