@@ -4,9 +4,9 @@ on the local map) or switch to the next region (the Reasoning-VLM decides)."""
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.models.executor import ModelCall
 from nava3_bt.models.interfaces import ExplorationRecord
 from nava3_bt.models.point_parsing import parse_points
+from nava3_bt.workers import WorkerCall
 
 
 class DecideContinueOrSwitch(MissionLeaf):
@@ -22,7 +22,7 @@ class DecideContinueOrSwitch(MissionLeaf):
         ]
         visited = tuple(h.waypoint for h in self.bb.history if h.region == region.label)
         view = ctx.local_view(visited, region)
-        self._call: ModelCall | None = ctx.models.submit(
+        self._call: WorkerCall | None = ctx.models.submit(
             ctx.reasoner.name,
             "decide",
             f"{self.bb.goal.target_object} in {region.label}?",

@@ -6,8 +6,8 @@ import math
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.drivers.base import wrap_angle
-from nava3_bt.models.executor import ModelCall
 from nava3_bt.observations import ScanView
+from nava3_bt.workers import WorkerCall
 
 TURN_RATE = 0.8  # rad/s
 HEADING_TOLERANCE = 0.04  # rad
@@ -22,7 +22,7 @@ class PanoramicScan(MissionLeaf):
         count = self.context.settings.views_per_scan
         self._headings = [wrap_angle(start + 2.0 * math.pi * k / count) for k in range(count)]
         self._views: list[ScanView] = []
-        self._capture: ModelCall | None = None
+        self._capture: WorkerCall | None = None
         self._capture_pose = None
         self._settle_until: float | None = None
         self.feedback_message = f"scanning {count} views over 360 degrees"

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.models.executor import ModelCall
 from nava3_bt.models.point_parsing import parse_points
 from nava3_bt.observations import Detection
+from nava3_bt.workers import WorkerCall
 
 
 class PointTarget(MissionLeaf):
@@ -17,7 +17,7 @@ class PointTarget(MissionLeaf):
     def initialise(self) -> None:
         self._index = 0
         self._tries = 0
-        self._call: ModelCall | None = None
+        self._call: WorkerCall | None = None
         self.bb.detection = None
         self._unreadable = 0
 

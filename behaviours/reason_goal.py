@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.models.executor import ModelCall
+from nava3_bt.workers import WorkerCall
 
 
 class ReasonGoal(MissionLeaf):
@@ -15,7 +15,7 @@ class ReasonGoal(MissionLeaf):
     def initialise(self) -> None:
         ctx = self.context
         instruction = self.bb.instruction
-        self._call: ModelCall | None = ctx.models.submit(
+        self._call: WorkerCall | None = ctx.models.submit(
             ctx.reasoner.name,
             "infer_goal",
             instruction,

@@ -10,9 +10,9 @@ from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
 from nava3_bt.drivers.camera import Camera
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
-from nava3_bt.models.executor import ModelExecutor
 from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
 from nava3_bt.planning import GridPlanner
+from nava3_bt.workers import WorkerPool
 
 
 @dataclass(frozen=True)
@@ -36,8 +36,8 @@ class MissionContext:
     camera: Camera
     reasoner: ReasoningModel
     pointer: PointingModel
-    models: ModelExecutor  # model calls, with any injected latency
-    compute: ModelExecutor  # planning and frame capture, off the tick thread
+    models: WorkerPool  # model calls, with any injected latency
+    compute: WorkerPool  # planning and frame capture, off the tick thread
     clock: Clock
     grid: OccupancyGrid
     planner: GridPlanner

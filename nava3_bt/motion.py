@@ -13,9 +13,9 @@ import py_trees
 
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
-from nava3_bt.models.executor import ModelCall, ModelExecutor
 from nava3_bt.path_following import PurePursuit
 from nava3_bt.planning import GridPlanner
+from nava3_bt.workers import WorkerCall, WorkerPool
 
 Status = py_trees.common.Status
 Point2 = tuple[float, float]
@@ -36,7 +36,7 @@ class PathDrive:
         *,
         base: Base,
         planner: GridPlanner,
-        compute: ModelExecutor,
+        compute: WorkerPool,
         clock: Clock,
         max_replans: int,
     ) -> None:
@@ -46,7 +46,7 @@ class PathDrive:
         self.clock = clock
         self.max_replans = max_replans
         self.goal: Point2 | None = None
-        self._plan_call: ModelCall | None = None
+        self._plan_call: WorkerCall | None = None
         self._follower: PurePursuit | None = None
         self._replans = 0
         self._backing_up_until: float | None = None

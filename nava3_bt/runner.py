@@ -19,7 +19,7 @@ import py_trees
 
 from nava3_bt.clock import Clock, WallClock
 from nava3_bt.drivers.base import Base
-from nava3_bt.models.executor import ModelExecutor
+from nava3_bt.workers import WorkerPool
 
 Status = py_trees.common.Status
 
@@ -51,18 +51,21 @@ class MissionRunner:
         clock: Clock,
         rate_hz: float = 20.0,
         sim_step: Callable[[float], None] | None = None,
-        workers: tuple[ModelExecutor, ...] = (),
-        compute: tuple[ModelExecutor, ...] = (),
+        workers: tuple[WorkerPool, ...] = (),
+        compute: tuple[WorkerPool, ...] = (),
         visitors: list[py_trees.visitors.VisitorBase] | None = None,
         max_ticks: int | None = None,
     ) -> None:
         if rate_hz <= 0:
             raise ValueError("the tick rate must be positive")
+        if sim_step is None and not isinstance(clock, WallClock):
+            raise ValueError("a runner without a simulator to step must tick on a WallClock")
         self.tree = py_trees.trees.BehaviourTree(root=root)
         for visitor in visitors or []:
             self.tree.add_visitor(visitor)
         self.base = base
         self.clock = clock
+        self._wall_clock = clock if isinstance(clock, WallClock) else None
         self.period = 1.0 / rate_hz
         self.sim_step = sim_step
         self.workers = workers
@@ -99,8 +102,8 @@ class MissionRunner:
                     self._advance_sim()
                 else:
                     next_deadline += self.period
-                    assert isinstance(self.clock, WallClock)
-                    self.clock.sleep_until(next_deadline)
+                    assert self._wall_clock is not None  # checked in __init__
+                    self._wall_clock.sleep_until(next_deadline)
         except KeyboardInterrupt:
             outcome.status = "interrupted"
         finally:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -291,7 +290,3 @@ def _make_dir(path: Path) -> None:
         path.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UserError(f"cannot create output directory {path}: {exc.strerror or exc}") from None
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit("use the `nava3` command")

@@ -15,7 +15,6 @@ from nava3_bt.blackboard import NAMESPACE, reset_mission_state
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.errors import UserError
 from nava3_bt.mission_context import MissionContext, MissionSettings
-from nava3_bt.models.executor import ModelExecutor
 from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.offline_reasoner import OfflineReasoner
@@ -31,6 +30,7 @@ from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map, labelled_regions
 from nava3_bt.trees.nava3_tree import create_nava3_tree
 from nava3_bt.trees.variants import VARIANTS, global_inputs
+from nava3_bt.workers import WorkerPool
 
 PERCEPTION_NOTE = (
     "SIMULATED perception: the pointer reads the simulator's ground-truth instance masks"
@@ -119,8 +119,8 @@ class SimMission:
             settings = dataclasses.replace(
                 settings, waypoints_per_region=inputs.waypoints_per_region
             )
-        self.models = ModelExecutor(latency=config.model_latency)
-        self.compute = ModelExecutor()
+        self.models = WorkerPool(latency=config.model_latency)
+        self.compute = WorkerPool()
         self.context = MissionContext(
             base=self.sim.base,
             camera=self.sim.camera,

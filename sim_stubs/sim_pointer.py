@@ -67,11 +67,7 @@ class SimPointer(PointingModel):
         return "[]" if best is None else format_points([best])
 
     def _is_category(self, index: int, object_text: str) -> bool:
-        category = self.geometry.instance(index).category
-        entry = lookup(object_text)
-        if entry is not None:
-            return entry.matches_category(category)
-        return content_tokens(category) == content_tokens(object_text)
+        return self._matches_text(self.geometry.instance(index).category, object_text)
 
     def _apply_qualifier(
         self, candidates: list[int], qualifier: str, frame: RGBDFrame

@@ -13,7 +13,6 @@ from nava3_bt.drivers.camera import Camera, CameraIntrinsics, RGBDFrame
 from nava3_bt.frames import CameraMount
 from nava3_bt.mapping.grid import FREE, OCCUPIED, GridFrame, OccupancyGrid
 from nava3_bt.mission_context import MissionContext, MissionSettings
-from nava3_bt.models.executor import ModelExecutor
 from nava3_bt.models.interfaces import (
     Decision,
     GoalInference,
@@ -22,6 +21,7 @@ from nava3_bt.models.interfaces import (
     RegionOption,
 )
 from nava3_bt.planning import GridPlanner
+from nava3_bt.workers import WorkerPool
 
 STEP = 0.05  # s of stub time per velocity command
 START = Pose2D(1.0, 1.0, 0.0)
@@ -161,8 +161,8 @@ def make_context(
         camera=StubCamera(clock),
         reasoner=reasoner or FixedReasoner(goal),
         pointer=pointer or ScriptedPointer(["[]"]),
-        models=ModelExecutor(),
-        compute=ModelExecutor(),
+        models=WorkerPool(),
+        compute=WorkerPool(),
         clock=clock,
         grid=grid,
         planner=GridPlanner(grid),

@@ -1,4 +1,5 @@
-"""Model calls off the tick thread: submit in initialise(), poll in update(), cancel in terminate().
+"""Work off the tick thread (model calls, planning, captures): submit in initialise(), poll in
+update(), cancel in terminate().
 
 Worker threads never touch the blackboard; they return values that update() writes.
 """
@@ -27,7 +28,7 @@ class CallRecord:
 
 
 @dataclass
-class ModelCall:
+class WorkerCall:
     """A submitted call. It stays outstanding until its leaf has taken the result (or
     cancelled it), so the sim runner can hold sim time still until then, however fast the
     worker was: that keeps simulated missions deterministic."""
@@ -37,7 +38,7 @@ class ModelCall:
     cancelled: threading.Event = field(default_factory=threading.Event)
     taken: threading.Event = field(default_factory=threading.Event)
     visible_from_tick: int = 0
-    executor: ModelExecutor | None = None
+    executor: WorkerPool | None = None
 
     def done(self) -> bool:
         """Finished, and visible: a result never shows in the tick that asked for it, so a
@@ -55,20 +56,20 @@ class ModelCall:
         self.future.cancel()
 
 
-class ModelExecutor:
-    """A small thread pool for model calls, with optional injected latency (a slow remote VLM)."""
+class WorkerPool:
+    """A small thread pool for one kind of work, with optional injected latency (a slow remote VLM)."""
 
     def __init__(self, latency: float = 0.0, workers: int = 2) -> None:
         self.latency = latency
         self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="nava3-model")
         self.records: list[CallRecord] = []
-        self._outstanding: list[ModelCall] = []
+        self._outstanding: list[WorkerCall] = []
         self._lock = threading.Lock()
         self.ticks = 0  # advanced by the runner after every tree tick
 
     def submit(
         self, model: str, method: str, prompt: str, fn: Callable[..., Any], *args: Any
-    ) -> ModelCall:
+    ) -> WorkerCall:
         record = CallRecord(model=model, method=method, prompt=prompt)
         cancelled = threading.Event()
 
@@ -90,7 +91,7 @@ class ModelExecutor:
                 record.seconds = time.monotonic() - start
 
         future = self._pool.submit(run)
-        call = ModelCall(
+        call = WorkerCall(
             future=future,
             record=record,
             cancelled=cancelled,
@@ -115,6 +116,7 @@ class ModelExecutor:
     def wait_idle(self, timeout: float | None = None) -> None:
         """Block until every outstanding call has finished running (taken or not)."""
         with self._lock:
+            self._outstanding = [c for c in self._outstanding if not c.taken.is_set()]
             futures = [c.future for c in self._outstanding]
         for future in futures:
             with contextlib.suppress(Exception):  # cancelled or timed out: the leaf handles it
