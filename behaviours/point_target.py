@@ -65,7 +65,9 @@ class PointTarget(MissionLeaf):
             query=self.bb.goal.query,
             raw_reply=parsed.raw,
         )
-        self.feedback_message = f"{self.bb.goal.target_object} seen in view {self._index + 1}"
+        self.feedback_message = (
+            f"{self.bb.goal.target_object} seen in view {self._index + 1}: {_clip(parsed.raw)}"
+        )
         return Status.SUCCESS
 
     def _not_found(self, views: int) -> Status:
@@ -76,3 +78,7 @@ class PointTarget(MissionLeaf):
         if new_status == Status.INVALID and getattr(self, "_call", None) is not None:
             self._call.cancel()
             self._call = None
+
+
+def _clip(text: str, limit: int = 60) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."

@@ -125,7 +125,9 @@ class SimMission:
             base=self.sim.base,
             camera=self.sim.camera,
             reasoner=OfflineReasoner(embedder=shared_embedder()),
-            pointer=SimPointer(self.world, self.sim.geometry, seed=config.seed),
+            pointer=SimPointer(
+                self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
+            ),
             models=self.models,
             compute=self.compute,
             clock=self.sim.clock,

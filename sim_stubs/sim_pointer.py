@@ -19,20 +19,29 @@ from nava3_bt.models.instruction_text import SPATIAL, content_tokens
 from nava3_bt.models.interfaces import LocalView, PointingModel
 from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.point_parsing import format_points
+from nava3_bt.models.sentence_embeddings import SentenceEmbedder
 from nava3_bt.sim_stubs.scene import SceneGeometry
 from nava3_bt.sim_stubs.world import World
 
 MIN_PIXELS = 40  # an instance smaller than this in the image is not "seen"
 NEAR_DISTANCE = 1.5  # m: "by the window", "next to the sofa"
+CATEGORY_SIMILARITY = 0.7  # embedding cosine above which a category is taken for the query
 
 
 class SimPointer(PointingModel):
     name = "sim-perception"
     convention = "absolute"
 
-    def __init__(self, world: World, geometry: SceneGeometry, seed: int = 0) -> None:
+    def __init__(
+        self,
+        world: World,
+        geometry: SceneGeometry,
+        seed: int = 0,
+        embedder: SentenceEmbedder | None = None,
+    ) -> None:
         self.world = world
         self.geometry = geometry
+        self.embedder = embedder  # resolves categories the knowledge base does not name
         self._rng = np.random.default_rng(seed)
 
     def point(self, frame: RGBDFrame, query: str) -> str:
@@ -110,12 +119,18 @@ class SimPointer(PointingModel):
         ]
         return max(named, key=lambda label: len(content_tokens(label))) if named else None
 
-    @staticmethod
-    def _matches_text(category: str, text: str) -> bool:
+    def _matches_text(self, category: str, text: str) -> bool:
+        """Whether an instance of `category` is what `text` asks for."""
         entry = lookup(text)
         if entry is not None:
             return entry.matches_category(category)
-        return bool(content_tokens(text)) and content_tokens(category) == content_tokens(text)
+        if content_tokens(text) and content_tokens(category) == content_tokens(text):
+            return True
+        if self.embedder is None or not text.strip():
+            return False
+        # Open vocabulary: "a mug" for a category "cup", by the reasoner's own embeddings.
+        query, label = self.embedder.encode([text, category])
+        return float(query @ label) >= CATEGORY_SIMILARITY
 
     def _center(self, index: int) -> tuple[float, float]:
         instance = self.geometry.instance(index)

@@ -51,3 +51,17 @@ def test_fruit_on_the_left_side_of_the_tea_room(office) -> None:
 def test_split_query() -> None:
     assert split_query("cup by the window") == ("cup", "by the window")
     assert split_query("coffee machine") == ("coffee machine", "")
+
+
+def test_categories_the_knowledge_base_lacks_resolve_by_embeddings(room_world) -> None:
+    from nava3_bt.models.sentence_embeddings import shared_embedder
+
+    sim = Simulator(room_world, start=Pose2D(1.0, 2.0, 0.0))
+    frame = sim.camera.capture()
+    with_embeddings = SimPointer(room_world, sim.geometry, embedder=shared_embedder())
+    points = parse_points(with_embeddings.point(frame, "wooden crate"), 640, 480).points
+    assert {
+        sim.geometry.instance(int(frame.instance_ids[round(y), round(x)])).id for x, y in points
+    } == {"crate"}
+    assert with_embeddings.point(frame, "giraffe") == "[]"
+    assert SimPointer(room_world, sim.geometry).point(frame, "wooden crate") == "[]"  # lexical only
