@@ -1,0 +1,68 @@
+"""Every prompt the models are sent, in one place, as templates users can override in config.
+
+Placeholders are `str.format` fields; each template names the ones it uses.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+from nava3_bt.errors import UserError
+
+# The NavA3 paper's global prompt, verbatim (S_global is the annotated view sent with it).
+GLOBAL = (
+    "You need to complete the human instruction: {instruction}. Now given this top-down scene view S_global "
+    "and several optional regions, please think about what object you should find to complete the instruction "
+    "and where you should look for this object. Please show your thinking process and give your answer at the end."
+)
+# RoboPoint's answer-format suffix; the backend reads replies as normalised coordinates.
+POINT_FORMAT = (
+    "Your answer should be formatted as a list of tuples, i.e. [(x1, y1), (x2, y2), ...], where each tuple "
+    "contains the x and y coordinates of a point satisfying the conditions above. The coordinates should be "
+    "between 0 and 1, indicating the normalized pixel locations of the points in the image."
+)
+
+
+@dataclass(frozen=True)
+class Prompts:
+    global_reasoning: str = GLOBAL + " The optional regions are: {regions}."
+    extraction: str = (
+        "Based on your answer, reply with JSON only, no other text: "
+        '{{"object": "<the object to find>", "query": "<the object with any spatial qualifier from the '
+        'instruction>", "regions": [<the optional regions, most likely first>]}}. '
+        "Use only these region names: {regions}."
+    )
+    extraction_object: str = (
+        "Based on your answer, which object should be found? Reply with the object name only."
+    )
+    extraction_region: str = (
+        "Based on your answer, which region should be searched first? Reply with one of: {regions}."
+    )
+    decide: str = (
+        "You are searching for the {target} (wanted: {query}). You have explored "
+        "{region} at {waypoints} waypoint(s) without seeing it ({history}). The image is the local top-down map "
+        "around the robot. Should you continue exploring {region} or switch to another region? Answer with the "
+        "single word 'continue' or 'switch' first, then one sentence why."
+    )
+    point: str = "Locate several points on the {query}. " + POINT_FORMAT
+    exploration_point: str = (
+        "The image is a top-down map of the area around the robot; white is unknown. Locate one point on free "
+        "floor worth exploring next to find the {target}. " + POINT_FORMAT
+    )
+
+    @classmethod
+    def from_config(cls, overrides: dict[str, Any] | None) -> Prompts:
+        """Defaults with any templates the configuration replaces."""
+        if not overrides:
+            return cls()
+        known = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise UserError(
+                f"unknown prompt template(s) {', '.join(unknown)}: known are {', '.join(sorted(known))}"
+            )
+        if not all(isinstance(v, str) and v.strip() for v in overrides.values()):
+            raise UserError("prompt templates must be non-empty text")
+        return dataclasses.replace(cls(), **overrides)

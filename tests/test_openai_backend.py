@@ -1,0 +1,170 @@
+"""The OpenAI-compatible backends with the real `openai` client over HTTP on 127.0.0.1."""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+
+import numpy as np
+import pytest
+
+from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
+from nava3_bt.errors import UserError
+from nava3_bt.models.interfaces import GoalInference, RegionOption
+from nava3_bt.models.openai_backend import (
+    ModelError,
+    OpenAIChat,
+    OpenAIEndpoint,
+    OpenAIPointer,
+    OpenAIReasoner,
+)
+from nava3_bt.models.point_parsing import parse_points
+from nava3_bt.models.prompts import GLOBAL, Prompts
+from tests.openai_server import FakeOpenAI
+
+KEY = "sk-test-do-not-log"
+REGIONS = [
+    RegionOption("Tea Room", "room", ()),
+    RegionOption("Balcony", "room", ()),
+    RegionOption("Workstation", "room", ()),
+]
+
+
+@pytest.fixture
+def server(monkeypatch):
+    monkeypatch.setenv("NAVA3_TEST_KEY", KEY)
+    fake = FakeOpenAI()
+    yield fake
+    fake.close()
+
+
+def chat(server: FakeOpenAI, **overrides) -> OpenAIChat:
+    settings = {"timeout": 2.0, "max_retries": 2, **overrides}
+    return OpenAIChat(
+        OpenAIEndpoint(
+            base_url=server.base_url, model="test-vlm", api_key_env="NAVA3_TEST_KEY", **settings
+        )
+    )
+
+
+def _frame() -> RGBDFrame:
+    k = CameraIntrinsics.d435i_color_640x480()
+    return RGBDFrame(
+        rgb=np.zeros((480, 640, 3), np.uint8),
+        depth=np.ones((480, 640), np.float32),
+        intrinsics=k,
+        base_from_camera=np.eye(4),
+        timestamp=0.0,
+    )
+
+
+def test_reasoner_sends_the_papers_prompt_with_the_image_and_reads_json(server: FakeOpenAI) -> None:
+    server.script = [
+        "I think a coffee machine, in the tea room.",
+        '{"object": "coffee machine", "query": "coffee machine", "regions": ["Tea Room", "Pantry"]}',
+    ]
+    goal = OpenAIReasoner(chat(server)).infer_goal(
+        "I want a cup of coffee", REGIONS, np.zeros((8, 8, 3), np.uint8)
+    )
+    assert goal.target_object == "coffee machine"
+    assert goal.ranked_regions == (
+        "Tea Room",
+        "Balcony",
+        "Workstation",
+    )  # unknown labels dropped, rest appended
+    first = server.requests[0]["messages"][0]["content"]
+    assert first[0]["type"] == "image_url" and first[0]["image_url"]["url"].startswith(
+        "data:image/png;base64,"
+    )
+    assert first[1]["text"].startswith(GLOBAL.format(instruction="I want a cup of coffee"))
+    assert server.requests[1]["response_format"] == {"type": "json_object"}
+    headers = {k.lower(): v for k, v in server.headers[0].items()}
+    assert headers["authorization"] == f"Bearer {KEY}"
+
+
+def test_reasoner_falls_back_to_the_demos_follow_up_questions(server: FakeOpenAI) -> None:
+    server.script = [
+        "Probably the clothes hanger on the balcony.",
+        "Sorry, no JSON here.",
+        "clothes hanger.",
+        "The Balcony.",
+    ]
+    goal = OpenAIReasoner(chat(server)).infer_goal("Help me hang out the clothes", REGIONS, None)
+    assert (goal.target_object, goal.ranked_regions[0]) == ("clothes hanger", "Balcony")
+
+
+def test_pointer_uses_robopoints_format_and_normalised_coordinates(server: FakeOpenAI) -> None:
+    server.script = ["[(0.5, 0.5), (0.25, 0.75)]"]
+    pointer = OpenAIPointer(chat(server))
+    reply = pointer.point(_frame(), "cup by the window")
+    assert parse_points(reply, 640, 480, pointer.convention).points == (
+        (320.0, 240.0),
+        (160.0, 360.0),
+    )
+    text = server.requests[0]["messages"][0]["content"][1]["text"]
+    assert (
+        text.startswith("Locate several points on the cup by the window.") and "normalized" in text
+    )
+
+
+def test_decide_reads_the_first_word(server: FakeOpenAI) -> None:
+    server.script = ["Continue: the far corner is unexplored.", "switch - nothing here"]
+    reasoner = OpenAIReasoner(chat(server))
+    goal = GoalInference("kettle", "kettle", ("Tea Room",), "")
+    assert reasoner.decide(goal, "Tea Room", [], None, 1).action == "continue"
+    assert reasoner.decide(goal, "Tea Room", [], None, 1).action == "switch"
+
+
+@pytest.mark.parametrize("fault", [("status", 500), ("retry_after", 0)])
+def test_transient_faults_are_retried_with_backoff(server: FakeOpenAI, fault) -> None:
+    server.script = [fault, "[(0.5, 0.5)]"]
+    assert OpenAIPointer(chat(server)).point(_frame(), "cup") == "[(0.5, 0.5)]"
+    assert len(server.requests) == 2
+
+
+@pytest.mark.parametrize(
+    ("fault", "message"),
+    [
+        (("hang", 5.0), "no reply within 1 s"),
+        (("malformed",), "unreadable response"),
+        (("no_choices",), "has no choices"),
+        (("status", 400), "HTTP 400"),
+    ],
+)
+def test_hard_faults_are_typed_errors(server: FakeOpenAI, fault, message: str) -> None:
+    server.script = [fault, fault, fault]
+    pointer = OpenAIPointer(chat(server, timeout=1.0, max_retries=0))
+    start = time.monotonic()
+    with pytest.raises(ModelError, match=message):
+        pointer.point(_frame(), "cup")
+    assert time.monotonic() - start < 4.0
+
+
+def test_start_up_checks_name_the_problem(monkeypatch) -> None:
+    monkeypatch.delenv("NAVA3_MISSING_KEY", raising=False)
+    with pytest.raises(UserError, match="API key variable NAVA3_MISSING_KEY is not set"):
+        OpenAIChat(
+            OpenAIEndpoint(base_url="http://127.0.0.1:9/v1", api_key_env="NAVA3_MISSING_KEY")
+        )
+    monkeypatch.setenv("NAVA3_TEST_KEY", KEY)
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]  # nothing listens here once closed
+    with pytest.raises(UserError, match=rf"127.0.0.1:{port}/v1 refuses connections"):
+        OpenAIChat(
+            OpenAIEndpoint(base_url=f"http://127.0.0.1:{port}/v1", api_key_env="NAVA3_TEST_KEY")
+        )
+
+
+def test_prompt_overrides(server: FakeOpenAI) -> None:
+    prompts = Prompts.from_config({"point": "Point at the {query}. Use [(x, y)] in 0-1."})
+    server.script = ["[(0.1, 0.1)]"]
+    OpenAIPointer(chat(server), prompts).point(_frame(), "kettle")
+    assert (
+        server.requests[0]["messages"][0]["content"][1]["text"]
+        == "Point at the kettle. Use [(x, y)] in 0-1."
+    )
+    with pytest.raises(UserError, match="unknown prompt template"):
+        Prompts.from_config({"pointing": "x"})
+    assert KEY not in json.dumps(server.requests)  # the key travels in the header only
