@@ -6,6 +6,7 @@ import argparse
 import json
 import math
 import sys
+from pathlib import Path
 from typing import TextIO
 
 import py_trees
@@ -14,6 +15,7 @@ from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.errors import UserError
 from nava3_bt.mission_context import MissionSettings
+from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
 from nava3_bt.sim_commands import parse_pose
 from nava3_bt.trees.variants import VARIANTS
 
@@ -102,6 +104,25 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         help=f"mission time limit on the mission clock (default {defaults.mission_timeout:g})",
     )
     run.add_argument(
+        "--reasoner",
+        choices=REASONERS,
+        default=None,
+        help="Reasoning-VLM backend (default: the models file's, else offline)",
+    )
+    run.add_argument(
+        "--pointer",
+        choices=POINTERS,
+        default=None,
+        help="Pointing-VLM backend (default: the models file's, else sim = SIMULATED perception)",
+    )
+    run.add_argument(
+        "--models",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="YAML with reasoner/pointer endpoints and prompt overrides (docs/models.md)",
+    )
+    run.add_argument(
         "--json", action="store_true", help="print one JSON object with the result last on stdout"
     )
     run.set_defaults(handler=run_command)
@@ -161,6 +182,9 @@ def run_command(args: argparse.Namespace) -> int:
         goal=args.goal,
         rate_hz=args.rate,
         settings=settings,
+        reasoner=args.reasoner,
+        pointer=args.pointer,
+        models=load_models_file(args.models),
     )
     mission = SimMission(config)
     progress = None if args.json else ProgressView(mission.sim.clock)

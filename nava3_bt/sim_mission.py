@@ -17,7 +17,7 @@ from nava3_bt.errors import UserError
 from nava3_bt.mission_context import MissionContext, MissionSettings
 from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.models.object_knowledge import lookup
-from nava3_bt.models.offline_reasoner import OfflineReasoner
+from nava3_bt.models.registry import build_pointer, build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.planning import GridPlanner, PlannerSettings
 from nava3_bt.runner import MissionRunner, RunOutcome
@@ -46,6 +46,9 @@ class SimMissionConfig:
     model_latency: float = 0.0
     variant: str = "full"
     goal: str | None = None  # ground-truth goal instance id, for scoring
+    reasoner: str | None = None  # backend name; None: the models file's, else offline
+    pointer: str | None = None  # backend name; None: the models file's, else sim perception
+    models: dict[str, Any] = field(default_factory=dict)  # the models file's content
     rate_hz: float = 20.0
     settings: MissionSettings = field(default_factory=MissionSettings)
 
@@ -124,9 +127,13 @@ class SimMission:
         self.context = MissionContext(
             base=self.sim.base,
             camera=self.sim.camera,
-            reasoner=OfflineReasoner(embedder=shared_embedder()),
-            pointer=SimPointer(
-                self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
+            reasoner=build_reasoner(config.reasoner, config.models, shared_embedder),
+            pointer=build_pointer(
+                config.pointer,
+                config.models,
+                lambda: SimPointer(
+                    self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
+                ),
             ),
             models=self.models,
             compute=self.compute,
@@ -219,6 +226,9 @@ class SimMission:
             final_pose=[round(final.x, 3), round(final.y, 3), round(math.degrees(final.yaw), 1)],
             model_calls=len(self.models.records),
             rationale=goal.rationale if goal else "",
+            perception=PERCEPTION_NOTE
+            if isinstance(self.context.pointer, SimPointer)
+            else self.context.pointer.name,
         )
 
     def _target_instance(self, goal, detection, final: Pose2D) -> tuple[str | None, str]:

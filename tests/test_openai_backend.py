@@ -168,3 +168,77 @@ def test_prompt_overrides(server: FakeOpenAI) -> None:
     with pytest.raises(UserError, match="unknown prompt template"):
         Prompts.from_config({"pointing": "x"})
     assert KEY not in json.dumps(server.requests)  # the key travels in the header only
+
+
+def _reasoning_vlm(body) -> str:
+    """Answers like a reasoning VLM would for the coffee instruction."""
+    text = body["messages"][-1]["content"][-1]["text"]
+    if "JSON only" in text:
+        return json.dumps(
+            {"object": "coffee machine", "query": "coffee machine", "regions": ["Tea Room"]}
+        )
+    if "'continue' or 'switch'" in text:
+        return "switch: not here"
+    return "To make coffee I need a coffee machine; tea rooms have them. Answer: coffee machine, Tea Room."
+
+
+def test_a_mission_with_the_openai_reasoner_survives_a_server_error(
+    server: FakeOpenAI, tmp_path
+) -> None:
+    import subprocess
+    import sys
+
+    server.responder = _reasoning_vlm
+    server.script = [("status", 500)]  # the first call fails once and is retried
+    models = tmp_path / "models.yaml"
+    models.write_text(
+        f"reasoner: {{backend: openai, base_url: '{server.base_url}', model: test-vlm, api_key_env: NAVA3_TEST_KEY}}\n"
+    )
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nava3_bt.cli",
+            "run",
+            "--instruction",
+            "I want a cup of coffee",
+            "--models",
+            str(models),
+            "--goal",
+            "coffee_machine",
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout.strip().splitlines()[-1])
+    assert report["success"] and report["regions_visited"][0] == "Tea Room"
+    assert len(server.requests) >= 3  # the failed call, its retry, the extraction
+    assert KEY not in result.stdout + result.stderr
+
+
+def test_a_bad_models_file_is_one_line(tmp_path) -> None:
+    import subprocess
+    import sys
+
+    models = tmp_path / "models.yaml"
+    models.write_text("reasoner: {backend: openai, base_urll: 'http://127.0.0.1:1/v1'}\n")
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nava3_bt.cli",
+            "run",
+            "--instruction",
+            "coffee",
+            "--models",
+            str(models),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert "reasoner: unknown option(s) base_urll" in result.stderr

@@ -1,0 +1,84 @@
+"""Model backends by name, configured from a YAML file and the command line.
+
+    reasoner: {backend: openai, base_url: ..., model: gpt-4o, api_key_env: OPENAI_API_KEY}
+    pointer:  {backend: openai, base_url: ..., model: robopoint, convention: normalized}
+    prompts:  {point: "Locate several points on the {query}. ..."}
+
+Reasoners: offline (default), openai. Pointers: sim (default, simulated perception, sim
+only), openai. Everything is checked before the robot moves.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from nava3_bt.errors import UserError
+from nava3_bt.models.interfaces import PointingModel, ReasoningModel
+from nava3_bt.models.prompts import Prompts
+
+REASONERS = ("offline", "openai")
+POINTERS = ("sim", "openai")
+SECTIONS = ("reasoner", "pointer", "prompts")
+
+
+def load_models_file(path: Path | None) -> dict[str, Any]:
+    if path is None:
+        return {}
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+    except OSError as exc:
+        raise UserError(f"{path}: cannot read models file ({exc.strerror or exc})") from None
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f":{mark.line + 1}" if mark else ""
+        raise UserError(f"{path}{where}: malformed YAML in models file") from None
+    if not isinstance(data, dict) or set(data) - set(SECTIONS):
+        raise UserError(f"{path}: a models file has the sections {', '.join(SECTIONS)} (mappings)")
+    return data
+
+
+def _endpoint(section: dict[str, Any], where: str):
+    from nava3_bt.models.openai_backend import OpenAIEndpoint
+
+    known = {f.name for f in dataclasses.fields(OpenAIEndpoint)}
+    options = {k: v for k, v in section.items() if k != "backend"}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise UserError(
+            f"{where}: unknown option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
+        )
+    return OpenAIEndpoint(**options)
+
+
+def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -> ReasoningModel:
+    section = dict(config.get("reasoner") or {})
+    backend = name or section.get("backend", "offline")
+    if backend == "offline":
+        from nava3_bt.models.offline_reasoner import OfflineReasoner
+
+        return OfflineReasoner(embedder=embedder_factory())
+    if backend == "openai":
+        from nava3_bt.models.openai_backend import OpenAIChat, OpenAIReasoner
+
+        return OpenAIReasoner(
+            OpenAIChat(_endpoint(section, "reasoner")), Prompts.from_config(config.get("prompts"))
+        )
+    raise UserError(f"unknown reasoner {backend!r}: use one of {', '.join(REASONERS)}")
+
+
+def build_pointer(name: str | None, config: dict[str, Any], sim_pointer_factory) -> PointingModel:
+    section = dict(config.get("pointer") or {})
+    backend = name or section.get("backend", "sim")
+    if backend == "sim":
+        return sim_pointer_factory()
+    if backend == "openai":
+        from nava3_bt.models.openai_backend import OpenAIChat, OpenAIPointer
+
+        return OpenAIPointer(
+            OpenAIChat(_endpoint(section, "pointer")), Prompts.from_config(config.get("prompts"))
+        )
+    raise UserError(f"unknown pointer {backend!r}: use one of {', '.join(POINTERS)}")
