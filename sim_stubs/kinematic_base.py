@@ -140,6 +140,11 @@ class KinematicBase(Base):
         return (float(self._velocity[0]), float(self._velocity[1]), float(self._velocity[2]))
 
     @property
+    def command(self) -> tuple[float, float, float]:
+        """The velocity last commanded (linear, lateral, angular), after limits."""
+        return (float(self._command[0]), float(self._command[1]), float(self._command[2]))
+
+    @property
     def distance_travelled(self) -> float:
         return self._distance_travelled
 

@@ -69,7 +69,11 @@ def test_an_object_not_in_the_world_fails_after_every_region_is_searched() -> No
     rooms = {a.label for a in mission.world.areas}
     assert set(report.regions_visited) == rooms
     assert report.failure_reason == f"target not found after exploring {len(rooms)} regions"
-    assert mission.sim.base.velocity == (0.0, 0.0, 0.0)
+    assert mission.sim.base.command == (0.0, 0.0, 0.0) and mission.sim.base.velocity == (
+        0.0,
+        0.0,
+        0.0,
+    )
 
 
 class EStopAfter(py_trees.visitors.VisitorBase):

@@ -5,7 +5,9 @@
     prompts:  {point: "Locate several points on the {query}. ..."}
 
 Reasoners: offline (default), openai. Pointers: sim (default, simulated perception, sim
-only), openai. Everything is checked before the robot moves.
+only), openai, transformers (a local Qwen2.5-VL checkpoint directory: `path`, `dtype`,
+`device`, `min_pixels`, `max_pixels`, `max_new_tokens`). Everything is checked before the
+robot moves.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from nava3_bt.models.interfaces import PointingModel, ReasoningModel
 from nava3_bt.models.prompts import Prompts
 
 REASONERS = ("offline", "openai")
-POINTERS = ("sim", "openai")
+POINTERS = ("sim", "openai", "transformers")
 SECTIONS = ("reasoner", "pointer", "prompts")
 
 
@@ -81,4 +83,19 @@ def build_pointer(name: str | None, config: dict[str, Any], sim_pointer_factory)
         return OpenAIPointer(
             OpenAIChat(_endpoint(section, "pointer")), Prompts.from_config(config.get("prompts"))
         )
+    if backend == "transformers":
+        from nava3_bt.models.transformers_backend import (
+            LocalCheckpoint,
+            QwenVL,
+            TransformersPointer,
+        )
+
+        options = {k: v for k, v in section.items() if k != "backend"}
+        known = {f.name for f in dataclasses.fields(LocalCheckpoint)}
+        if "path" not in options or set(options) - known:
+            raise UserError(
+                f"pointer: the transformers backend takes {', '.join(sorted(known))} (path required)"
+            )
+        checkpoint = LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()})
+        return TransformersPointer(QwenVL(checkpoint), Prompts.from_config(config.get("prompts")))
     raise UserError(f"unknown pointer {backend!r}: use one of {', '.join(POINTERS)}")

@@ -1,0 +1,110 @@
+"""Pointing-VLM in-process: a local Qwen2.5-VL-family checkpoint (NaviAfford, RoboPoint-style
+fine-tunes, Qwen2.5-VL-7B) loaded once with transformers.
+
+Replies come back in pixels of the resized model input (Qwen's convention); the backend
+rescales them with the size the processor actually used (`image_grid_thw`) and hands the
+leaves absolute pixels of the original image.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.errors import UserError
+from nava3_bt.models.interfaces import LocalView, PointingModel
+from nava3_bt.models.point_parsing import Convention, PointParseError, format_points, parse_points
+from nava3_bt.models.prompts import Prompts
+
+DTYPES = ("float32", "bfloat16", "float16")
+
+
+@dataclass(frozen=True)
+class LocalCheckpoint:
+    path: Path
+    dtype: str = "bfloat16"
+    device: str = "cpu"
+    min_pixels: int = 4 * 28 * 28
+    max_pixels: int = 1280 * 28 * 28  # caps the visual tokens a 640x480 frame costs
+    max_new_tokens: int = 128
+    convention: str = Convention.RESIZED.value  # how the model writes coordinates
+
+
+class QwenVL:
+    """A loaded checkpoint: chat template, processor, `generate` under inference_mode."""
+
+    def __init__(self, checkpoint: LocalCheckpoint) -> None:
+        if not (checkpoint.path / "config.json").is_file():
+            raise UserError(f"checkpoint directory {checkpoint.path} has no config.json")
+        if checkpoint.dtype not in DTYPES:
+            raise UserError(f"unknown dtype {checkpoint.dtype!r}: use one of {', '.join(DTYPES)}")
+        import torch
+        from transformers import AutoProcessor, Qwen2_5_VLForConditionalGeneration
+
+        self.checkpoint = checkpoint
+        self._torch = torch
+        self.processor = AutoProcessor.from_pretrained(
+            checkpoint.path,
+            min_pixels=checkpoint.min_pixels,
+            max_pixels=checkpoint.max_pixels,
+            use_fast=False,
+        )
+        self.model = Qwen2_5_VLForConditionalGeneration.from_pretrained(
+            checkpoint.path, torch_dtype=getattr(torch, checkpoint.dtype)
+        ).to(checkpoint.device)
+        self.model.eval()
+        self._lock = threading.Lock()  # one generation at a time per model
+
+    def inputs(self, image: np.ndarray, text: str):
+        from PIL import Image
+
+        messages = [
+            {"role": "user", "content": [{"type": "image"}, {"type": "text", "text": text}]}
+        ]
+        prompt = self.processor.apply_chat_template(messages, add_generation_prompt=True)
+        batch = self.processor(text=[prompt], images=[Image.fromarray(image)], return_tensors="pt")
+        return batch.to(self.checkpoint.device)
+
+    def generate(self, image: np.ndarray, text: str) -> tuple[str, tuple[int, int]]:
+        """The reply and the (height, width) the model saw."""
+        batch = self.inputs(image, text)
+        _, grid_h, grid_w = (int(v) for v in batch["image_grid_thw"][0])
+        patch = self.processor.image_processor.patch_size
+        with self._lock, self._torch.inference_mode():
+            output = self.model.generate(
+                **batch, max_new_tokens=self.checkpoint.max_new_tokens, do_sample=False
+            )
+        new_tokens = output[:, batch["input_ids"].shape[1] :]
+        reply = self.processor.batch_decode(new_tokens, skip_special_tokens=True)[0]
+        return reply, (grid_h * patch, grid_w * patch)
+
+
+class TransformersPointer(PointingModel):
+    name = "transformers"
+    convention = Convention.ABSOLUTE.value  # replies are converted before they leave
+
+    def __init__(self, model: QwenVL, prompts: Prompts | None = None) -> None:
+        self.qwen = model
+        self.prompts = prompts or Prompts()
+        self.name = f"transformers:{model.checkpoint.path.name}"
+
+    def point(self, frame: RGBDFrame, query: str) -> str:
+        return self._ask(frame.rgb, self.prompts.point.format(query=query))
+
+    def exploration_point(self, view: LocalView, target: str) -> str:
+        return self._ask(view.image, self.prompts.exploration_point.format(target=target))
+
+    def _ask(self, image: np.ndarray, text: str) -> str:
+        reply, input_size = self.qwen.generate(image, text)
+        height, width = image.shape[:2]
+        try:
+            parsed = parse_points(
+                reply, width, height, self.qwen.checkpoint.convention, input_size=input_size
+            )
+        except PointParseError:
+            return reply  # unreadable: the leaf sees it as such, retries, moves on
+        return format_points(list(parsed.points)) if parsed.points else "[]"
