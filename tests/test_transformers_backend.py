@@ -95,3 +95,23 @@ def test_a_mission_can_point_with_the_local_checkpoint(checkpoint, tmp_path) -> 
     for _ in range(50):
         mission.sim.step(0.02)
     assert mission.sim.base.velocity == (0.0, 0.0, 0.0)  # ...and at rest a second later
+
+
+def test_the_reasoner_runs_the_papers_prompts_on_the_local_checkpoint(checkpoint) -> None:
+    """Random weights give no JSON: the reasoner falls back to the follow-up questions and
+    still returns a typed result (or a typed error), never a crash."""
+    from nava3_bt.models.chat_reasoner import ModelError
+    from nava3_bt.models.interfaces import RegionOption
+    from nava3_bt.models.transformers_backend import TransformersReasoner
+
+    reasoner = TransformersReasoner(
+        QwenVL(LocalCheckpoint(path=checkpoint, dtype="float32", max_new_tokens=5))
+    )
+    regions = [RegionOption("Tea Room", "room", ()), RegionOption("Balcony", "room", ())]
+    try:
+        goal = reasoner.infer_goal(
+            "I want a cup of coffee", regions, np.zeros((60, 80, 3), np.uint8)
+        )
+    except ModelError:
+        return
+    assert set(goal.ranked_regions) == {"Tea Room", "Balcony"}

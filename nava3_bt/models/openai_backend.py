@@ -10,7 +10,6 @@ from __future__ import annotations
 import base64
 import json
 import os
-import re
 import socket
 from dataclasses import dataclass, field
 from typing import Any
@@ -21,20 +20,9 @@ import numpy as np
 
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
-from nava3_bt.models.interfaces import (
-    Decision,
-    ExplorationRecord,
-    GoalInference,
-    LocalView,
-    PointingModel,
-    ReasoningModel,
-    RegionOption,
-)
+from nava3_bt.models.chat_reasoner import ChatReasoner, ModelError, user_message
+from nava3_bt.models.interfaces import LocalView, PointingModel
 from nava3_bt.models.prompts import Prompts
-
-
-class ModelError(RuntimeError):
-    """A model call that failed: transport, HTTP status, timeout, or an empty or unusable reply."""
 
 
 @dataclass(frozen=True)
@@ -88,7 +76,7 @@ class OpenAIChat:
         try:
             response = self._client.chat.completions.create(
                 model=self.endpoint.model,
-                messages=messages,
+                messages=to_openai(messages),
                 max_tokens=self.endpoint.max_tokens,
                 temperature=self.endpoint.temperature,
                 **options,
@@ -145,101 +133,15 @@ def image_part(image: np.ndarray) -> dict[str, Any]:
     }
 
 
-def user(text: str, image: np.ndarray | None = None) -> dict[str, Any]:
-    content: list[dict[str, Any]] = [{"type": "text", "text": text}]
-    if image is not None:
-        content.insert(0, image_part(image))
-    return {"role": "user", "content": content}
-
-
-class OpenAIReasoner(ReasoningModel):
-    name = "openai"
-
-    def __init__(self, chat: OpenAIChat, prompts: Prompts | None = None) -> None:
-        self.chat = chat
-        self.prompts = prompts or Prompts()
-        self.name = f"openai:{chat.endpoint.model}"
-
-    def infer_goal(
-        self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
-    ) -> GoalInference:
-        labels = [r.label for r in regions]
-        listing = ", ".join(labels)
-        first = user(
-            self.prompts.global_reasoning.format(instruction=instruction, regions=listing),
-            global_view,
-        )
-        thinking = self.chat.complete([first])
-        history = [first, {"role": "assistant", "content": thinking}]
-        try:
-            extracted = self._extract_json(history, listing)
-            target = str(extracted["object"]).strip()
-            query = str(extracted.get("query") or target).strip()
-            ranked = [r for r in extracted.get("regions", []) if r in labels]
-        except (ModelError, KeyError, TypeError):
-            # The demo's way: two follow-up questions, for models without JSON.
-            target = (
-                self.chat.complete([*history, user(self.prompts.extraction_object)])
-                .strip()
-                .strip(".")
-            )
-            answer = self.chat.complete(
-                [*history, user(self.prompts.extraction_region.format(regions=listing))]
-            )
-            ranked = [label for label in labels if label.lower() in answer.lower()]
-            query = target
-        if not target:
-            raise ModelError("the model named no object")
-        ranked += [
-            label for label in labels if label not in ranked and _level(regions, label) == "room"
-        ]
-        return GoalInference(
-            target_object=target,
-            query=query,
-            ranked_regions=tuple(ranked),
-            rationale=thinking,
-            raw_reply=thinking,
-        )
-
-    def _extract_json(self, history: list[dict[str, Any]], listing: str) -> dict[str, Any]:
-        reply = self.chat.complete(
-            [*history, user(self.prompts.extraction.format(regions=listing))], json_reply=True
-        )
-        match = re.search(r"\{.*\}", reply, re.DOTALL)
-        if match is None:
-            raise ModelError("no JSON object in the extraction reply")
-        try:
-            data = json.loads(match.group(0))
-        except json.JSONDecodeError:
-            raise ModelError("malformed JSON in the extraction reply") from None
-        if not isinstance(data, dict) or "object" not in data:
-            raise ModelError("the extraction reply has no 'object'")
-        return data
-
-    def decide(
-        self,
-        goal: GoalInference,
-        region: str,
-        history: list[ExplorationRecord],
-        local_view: LocalView | None,
-        waypoints_left: int,
-    ) -> Decision:
-        here = [h for h in history if h.region == region]
-        summary = (
-            "; ".join(f"({h.waypoint[0]:.1f}, {h.waypoint[1]:.1f}) {h.outcome}" for h in here)
-            or "none"
-        )
-        prompt = self.prompts.decide.format(
-            target=goal.target_object,
-            query=goal.query,
-            region=region,
-            waypoints=len(here),
-            history=summary,
-        )
-        reply = self.chat.complete([user(prompt, local_view.image if local_view else None)])
-        words = reply.strip().lower().split()
-        action = "continue" if words and words[0].strip(".,:!") == "continue" else "switch"
-        return Decision(action, reply.strip())
+def to_openai(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Neutral chat messages (images as arrays) as OpenAI content parts (images as data URLs)."""
+    out = []
+    for message in messages:
+        content = message["content"]
+        if isinstance(content, list):
+            content = [image_part(p["image"]) if p["type"] == "image" else p for p in content]
+        out.append({"role": message["role"], "content": content})
+    return out
 
 
 class OpenAIPointer(PointingModel):
@@ -252,13 +154,16 @@ class OpenAIPointer(PointingModel):
         self.convention = chat.endpoint.convention
 
     def point(self, frame: RGBDFrame, query: str) -> str:
-        return self.chat.complete([user(self.prompts.point.format(query=query), frame.rgb)])
+        return self.chat.complete([user_message(self.prompts.point.format(query=query), frame.rgb)])
 
     def exploration_point(self, view: LocalView, target: str) -> str:
         return self.chat.complete(
-            [user(self.prompts.exploration_point.format(target=target), view.image)]
+            [user_message(self.prompts.exploration_point.format(target=target), view.image)]
         )
 
 
-def _level(regions: list[RegionOption], label: str) -> str:
-    return next((r.level for r in regions if r.label == label), "room")
+class OpenAIReasoner(ChatReasoner):
+    """The chat reasoner over an OpenAI-compatible endpoint."""
+
+    def __init__(self, chat: OpenAIChat, prompts: Prompts | None = None) -> None:
+        super().__init__(chat, prompts, name=f"openai:{chat.endpoint.model}")

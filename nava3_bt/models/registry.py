@@ -4,7 +4,7 @@
     pointer:  {backend: openai, base_url: ..., model: robopoint, convention: normalized}
     prompts:  {point: "Locate several points on the {query}. ..."}
 
-Reasoners: offline (default), openai. Pointers: sim (default, simulated perception, sim
+Reasoners: offline (default), openai, transformers. Pointers: sim (default, simulated perception, sim
 only), openai, transformers (a local Qwen2.5-VL checkpoint directory: `path`, `dtype`,
 `device`, `min_pixels`, `max_pixels`, `max_new_tokens`). Everything is checked before the
 robot moves.
@@ -22,7 +22,7 @@ from nava3_bt.errors import UserError
 from nava3_bt.models.interfaces import PointingModel, ReasoningModel
 from nava3_bt.models.prompts import Prompts
 
-REASONERS = ("offline", "openai")
+REASONERS = ("offline", "openai", "transformers")
 POINTERS = ("sim", "openai", "transformers")
 SECTIONS = ("reasoner", "pointer", "prompts")
 
@@ -56,6 +56,18 @@ def _endpoint(section: dict[str, Any], where: str):
     return OpenAIEndpoint(**options)
 
 
+def _local_model(section: dict[str, Any], where: str):
+    from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL
+
+    options = {k: v for k, v in section.items() if k != "backend"}
+    known = {f.name for f in dataclasses.fields(LocalCheckpoint)}
+    if "path" not in options or set(options) - known:
+        raise UserError(
+            f"{where}: the transformers backend takes {', '.join(sorted(known))} (path required)"
+        )
+    return QwenVL(LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()}))
+
+
 def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -> ReasoningModel:
     section = dict(config.get("reasoner") or {})
     backend = name or section.get("backend", "offline")
@@ -68,6 +80,12 @@ def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -
 
         return OpenAIReasoner(
             OpenAIChat(_endpoint(section, "reasoner")), Prompts.from_config(config.get("prompts"))
+        )
+    if backend == "transformers":
+        from nava3_bt.models.transformers_backend import TransformersReasoner
+
+        return TransformersReasoner(
+            _local_model(section, "reasoner"), Prompts.from_config(config.get("prompts"))
         )
     raise UserError(f"unknown reasoner {backend!r}: use one of {', '.join(REASONERS)}")
 
@@ -84,18 +102,9 @@ def build_pointer(name: str | None, config: dict[str, Any], sim_pointer_factory)
             OpenAIChat(_endpoint(section, "pointer")), Prompts.from_config(config.get("prompts"))
         )
     if backend == "transformers":
-        from nava3_bt.models.transformers_backend import (
-            LocalCheckpoint,
-            QwenVL,
-            TransformersPointer,
-        )
+        from nava3_bt.models.transformers_backend import TransformersPointer
 
-        options = {k: v for k, v in section.items() if k != "backend"}
-        known = {f.name for f in dataclasses.fields(LocalCheckpoint)}
-        if "path" not in options or set(options) - known:
-            raise UserError(
-                f"pointer: the transformers backend takes {', '.join(sorted(known))} (path required)"
-            )
-        checkpoint = LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()})
-        return TransformersPointer(QwenVL(checkpoint), Prompts.from_config(config.get("prompts")))
+        return TransformersPointer(
+            _local_model(section, "pointer"), Prompts.from_config(config.get("prompts"))
+        )
     raise UserError(f"unknown pointer {backend!r}: use one of {', '.join(POINTERS)}")

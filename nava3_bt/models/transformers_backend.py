@@ -11,11 +11,13 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
+from nava3_bt.models.chat_reasoner import ChatReasoner, user_message
 from nava3_bt.models.interfaces import LocalView, PointingModel
 from nava3_bt.models.point_parsing import Convention, PointParseError, format_points, parse_points
 from nava3_bt.models.prompts import Prompts
@@ -59,28 +61,46 @@ class QwenVL:
         self.model.eval()
         self._lock = threading.Lock()  # one generation at a time per model
 
-    def inputs(self, image: np.ndarray, text: str):
+    def inputs(self, messages: list[dict[str, Any]]):
+        """Processor inputs for neutral chat messages (images as RGB arrays)."""
         from PIL import Image
 
-        messages = [
-            {"role": "user", "content": [{"type": "image"}, {"type": "text", "text": text}]}
-        ]
-        prompt = self.processor.apply_chat_template(messages, add_generation_prompt=True)
-        batch = self.processor(text=[prompt], images=[Image.fromarray(image)], return_tensors="pt")
+        images, chat = [], []
+        for message in messages:
+            content = message["content"]
+            if isinstance(content, list):
+                parts = []
+                for part in content:
+                    if part["type"] == "image":
+                        images.append(Image.fromarray(part["image"]))
+                        parts.append({"type": "image"})
+                    else:
+                        parts.append({"type": "text", "text": part["text"]})
+                content = parts
+            chat.append({"role": message["role"], "content": content})
+        prompt = self.processor.apply_chat_template(chat, add_generation_prompt=True)
+        batch = self.processor(text=[prompt], images=images or None, return_tensors="pt")
         return batch.to(self.checkpoint.device)
 
-    def generate(self, image: np.ndarray, text: str) -> tuple[str, tuple[int, int]]:
-        """The reply and the (height, width) the model saw."""
-        batch = self.inputs(image, text)
-        _, grid_h, grid_w = (int(v) for v in batch["image_grid_thw"][0])
-        patch = self.processor.image_processor.patch_size
+    def run(self, batch) -> str:
         with self._lock, self._torch.inference_mode():
             output = self.model.generate(
                 **batch, max_new_tokens=self.checkpoint.max_new_tokens, do_sample=False
             )
-        new_tokens = output[:, batch["input_ids"].shape[1] :]
-        reply = self.processor.batch_decode(new_tokens, skip_special_tokens=True)[0]
-        return reply, (grid_h * patch, grid_w * patch)
+        return self.processor.batch_decode(
+            output[:, batch["input_ids"].shape[1] :], skip_special_tokens=True
+        )[0]
+
+    def complete(self, messages: list[dict[str, Any]], json_reply: bool = False) -> str:
+        """The `Chat` protocol, for the reasoner."""
+        return self.run(self.inputs(messages))
+
+    def generate(self, image: np.ndarray, text: str) -> tuple[str, tuple[int, int]]:
+        """One image and a question: the reply and the (height, width) the model saw."""
+        batch = self.inputs([user_message(text, image)])
+        _, grid_h, grid_w = (int(v) for v in batch["image_grid_thw"][0])
+        patch = self.processor.image_processor.patch_size
+        return self.run(batch), (grid_h * patch, grid_w * patch)
 
 
 class TransformersPointer(PointingModel):
@@ -108,3 +128,10 @@ class TransformersPointer(PointingModel):
         except PointParseError:
             return reply  # unreadable: the leaf sees it as such, retries, moves on
         return format_points(list(parsed.points)) if parsed.points else "[]"
+
+
+class TransformersReasoner(ChatReasoner):
+    """The chat reasoner on a local checkpoint."""
+
+    def __init__(self, model: QwenVL, prompts: Prompts | None = None) -> None:
+        super().__init__(model, prompts, name=f"transformers:{model.checkpoint.path.name}")

@@ -1,0 +1,133 @@
+"""The Reasoning-VLM over any chat model (an OpenAI-compatible endpoint or a local checkpoint)."""
+
+from __future__ import annotations
+
+import json
+import re
+from typing import Any, Protocol
+
+import numpy as np
+
+from nava3_bt.models.interfaces import (
+    Decision,
+    ExplorationRecord,
+    GoalInference,
+    LocalView,
+    ReasoningModel,
+    RegionOption,
+)
+from nava3_bt.models.prompts import Prompts
+
+
+class ModelError(RuntimeError):
+    """A model call that failed: transport, HTTP status, timeout, or an empty or unusable reply."""
+
+
+class Chat(Protocol):
+    """What a reasoner needs of a model: messages in, text out."""
+
+    def complete(self, messages: list[dict[str, Any]], json_reply: bool = False) -> str: ...
+
+
+def user_message(text: str, image: np.ndarray | None = None) -> dict[str, Any]:
+    """A user turn; the image (RGB array) is converted by each chat backend as it needs."""
+    content: list[dict[str, Any]] = [{"type": "text", "text": text}]
+    if image is not None:
+        content.insert(0, {"type": "image", "image": image})
+    return {"role": "user", "content": content}
+
+
+class ChatReasoner(ReasoningModel):
+    """NavA3's Reasoning-VLM over any chat model: the paper's global prompt with the view,
+    then a structured extraction; the continue/switch question on the local map."""
+
+    def __init__(self, chat: Chat, prompts: Prompts | None = None, name: str = "chat") -> None:
+        self.chat = chat
+        self.prompts = prompts or Prompts()
+        self.name = name
+
+    def infer_goal(
+        self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
+    ) -> GoalInference:
+        labels = [r.label for r in regions]
+        listing = ", ".join(labels)
+        first = user_message(
+            self.prompts.global_reasoning.format(instruction=instruction, regions=listing),
+            global_view,
+        )
+        thinking = self.chat.complete([first])
+        history = [first, {"role": "assistant", "content": thinking}]
+        try:
+            extracted = self._extract_json(history, listing)
+            target = str(extracted["object"]).strip()
+            query = str(extracted.get("query") or target).strip()
+            ranked = [r for r in extracted.get("regions", []) if r in labels]
+        except (ModelError, KeyError, TypeError):
+            # The demo's way: two follow-up questions, for models without JSON.
+            target = (
+                self.chat.complete([*history, user_message(self.prompts.extraction_object)])
+                .strip()
+                .strip(".")
+            )
+            answer = self.chat.complete(
+                [*history, user_message(self.prompts.extraction_region.format(regions=listing))]
+            )
+            ranked = [label for label in labels if label.lower() in answer.lower()]
+            query = target
+        if not target:
+            raise ModelError("the model named no object")
+        ranked += [
+            label for label in labels if label not in ranked and _level(regions, label) == "room"
+        ]
+        return GoalInference(
+            target_object=target,
+            query=query,
+            ranked_regions=tuple(ranked),
+            rationale=thinking,
+            raw_reply=thinking,
+        )
+
+    def _extract_json(self, history: list[dict[str, Any]], listing: str) -> dict[str, Any]:
+        reply = self.chat.complete(
+            [*history, user_message(self.prompts.extraction.format(regions=listing))],
+            json_reply=True,
+        )
+        match = re.search(r"\{.*\}", reply, re.DOTALL)
+        if match is None:
+            raise ModelError("no JSON object in the extraction reply")
+        try:
+            data = json.loads(match.group(0))
+        except json.JSONDecodeError:
+            raise ModelError("malformed JSON in the extraction reply") from None
+        if not isinstance(data, dict) or "object" not in data:
+            raise ModelError("the extraction reply has no 'object'")
+        return data
+
+    def decide(
+        self,
+        goal: GoalInference,
+        region: str,
+        history: list[ExplorationRecord],
+        local_view: LocalView | None,
+        waypoints_left: int,
+    ) -> Decision:
+        here = [h for h in history if h.region == region]
+        summary = (
+            "; ".join(f"({h.waypoint[0]:.1f}, {h.waypoint[1]:.1f}) {h.outcome}" for h in here)
+            or "none"
+        )
+        prompt = self.prompts.decide.format(
+            target=goal.target_object,
+            query=goal.query,
+            region=region,
+            waypoints=len(here),
+            history=summary,
+        )
+        reply = self.chat.complete([user_message(prompt, local_view.image if local_view else None)])
+        words = reply.strip().lower().split()
+        action = "continue" if words and words[0].strip(".,:!") == "continue" else "switch"
+        return Decision(action, reply.strip())
+
+
+def _level(regions: list[RegionOption], label: str) -> str:
+    return next((r.level for r in regions if r.label == label), "room")
