@@ -7,6 +7,7 @@ import sys
 
 from nava3_bt import __version__
 from nava3_bt.errors import UserError
+from nava3_bt.point_command import add_point_command
 from nava3_bt.reason_command import add_reason_command
 from nava3_bt.run_command import add_run_command
 from nava3_bt.sim_commands import add_sim_commands
@@ -23,6 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     add_run_command(subparsers)
     add_reason_command(subparsers)
+    add_point_command(subparsers)
     add_sim_commands(subparsers)
     return parser
 

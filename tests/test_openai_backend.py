@@ -242,3 +242,81 @@ def test_a_bad_models_file_is_one_line(tmp_path) -> None:
     )
     assert result.returncode == 2 and "Traceback" not in result.stderr
     assert "reasoner: unknown option(s) base_urll" in result.stderr
+
+
+def test_fallback_chain_answers_with_the_offline_reasoner_and_says_why(server: FakeOpenAI) -> None:
+    from nava3_bt.models.registry import build_reasoner
+    from nava3_bt.models.sentence_embeddings import shared_embedder
+
+    server.script = [("status", 503)] * 5
+    config = {
+        "reasoner": {
+            "backend": "openai",
+            "base_url": server.base_url,
+            "model": "test-vlm",
+            "api_key_env": "NAVA3_TEST_KEY",
+            "max_retries": 0,
+            "fallback": "offline",
+        }
+    }
+    reasoner = build_reasoner(None, config, shared_embedder)
+    goal = reasoner.infer_goal("I want a cup of coffee", REGIONS, None)
+    assert goal.target_object == "coffee machine"
+    assert goal.rationale.startswith(
+        "[openai:test-vlm failed (test-vlm: HTTP 503); answered by offline]"
+    )
+    assert reasoner.fallbacks == [goal.rationale.split("] ")[0] + "]"]
+
+
+def test_nava3_point_prints_and_draws_the_points(server: FakeOpenAI, tmp_path) -> None:
+    import subprocess
+    import sys
+
+    import cv2
+
+    image = tmp_path / "view.png"
+    cv2.imwrite(str(image), np.zeros((480, 640, 3), np.uint8))
+    models = tmp_path / "models.yaml"
+    models.write_text(
+        f"pointer: {{backend: openai, base_url: '{server.base_url}', model: test-vlm, api_key_env: NAVA3_TEST_KEY}}\n"
+    )
+    server.script = ["[(0.5, 0.5), (0.25, 0.25)]"]
+    result = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nava3_bt.cli",
+            "point",
+            "--image",
+            str(image),
+            "--query",
+            "cup",
+            "--models",
+            str(models),
+            "--json",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    answer = json.loads(result.stdout)
+    assert answer["points"] == [[320.0, 240.0], [160.0, 120.0]]
+    drawn = cv2.imread(answer["image"])
+    assert tuple(drawn[240, 320]) == (0, 0, 255) and tuple(drawn[10, 10]) == (0, 0, 0)
+    bad = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "nava3_bt.cli",
+            "point",
+            "--image",
+            str(tmp_path / "none.png"),
+            "--query",
+            "cup",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "not an image" in bad.stderr

@@ -69,8 +69,27 @@ def _local_model(section: dict[str, Any], where: str):
 
 
 def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -> ReasoningModel:
+    """The configured reasoner; `fallback: offline` (or a list) in its section chains others after it."""
     section = dict(config.get("reasoner") or {})
-    backend = name or section.get("backend", "offline")
+    fallback = section.pop("fallback", None)
+    primary = _reasoner(
+        name or section.get("backend", "offline"), section, config, embedder_factory
+    )
+    if not fallback:
+        return primary
+    from nava3_bt.models.fallback import FallbackReasoner
+
+    names = [fallback] if isinstance(fallback, str) else list(fallback)
+    if any(n != "offline" for n in names):
+        raise UserError(
+            f"reasoner.fallback: only 'offline' can follow another reasoner, got {names}"
+        )
+    return FallbackReasoner([primary, *(_reasoner(n, {}, config, embedder_factory) for n in names)])
+
+
+def _reasoner(
+    backend: str, section: dict[str, Any], config: dict[str, Any], embedder_factory
+) -> ReasoningModel:
     if backend == "offline":
         from nava3_bt.models.offline_reasoner import OfflineReasoner
 
