@@ -25,6 +25,8 @@ class CallRecord:
     reply: str = ""
     error: str = ""
     seconds: float = 0.0
+    prompt_tokens: int = 0  # for models that count them (an OpenAI endpoint's usage)
+    completion_tokens: int = 0
 
 
 @dataclass
@@ -81,8 +83,15 @@ class WorkerPool:
                     cancelled.wait(self.latency)
                 if cancelled.is_set():
                     raise CancelledCall(f"{model}.{method} cancelled")
+                usage = getattr(getattr(fn, "__self__", None), "usage", None)
+                before = (
+                    (usage.prompt_tokens, usage.completion_tokens) if usage is not None else (0, 0)
+                )
                 value = fn(*args)
                 record.reply = value if isinstance(value, str) else repr(value)
+                if usage is not None:
+                    record.prompt_tokens = usage.prompt_tokens - before[0]
+                    record.completion_tokens = usage.completion_tokens - before[1]
                 return value
             except Exception as exc:
                 record.error = f"{type(exc).__name__}: {exc}"

@@ -320,3 +320,18 @@ def test_nava3_point_prints_and_draws_the_points(server: FakeOpenAI, tmp_path) -
         timeout=120,
     )
     assert bad.returncode == 2 and "not an image" in bad.stderr
+
+
+def test_token_counts_land_on_the_call_record(server: FakeOpenAI) -> None:
+    from nava3_bt.workers import WorkerPool
+
+    server.script = ["[(0.5, 0.5)]"]
+    pointer = OpenAIPointer(chat(server))
+    pool = WorkerPool()
+    call = pool.submit(pointer.name, "point", "cup", pointer.point, _frame(), "cup")
+    pool.end_tick()
+    call.future.result(timeout=10)
+    record = pool.records[0]
+    assert (record.prompt_tokens, record.completion_tokens) == (11, 7)  # the server's usage block
+    assert record.reply == "[(0.5, 0.5)]" and record.seconds > 0
+    pool.shutdown()

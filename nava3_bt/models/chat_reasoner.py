@@ -45,6 +45,7 @@ class ChatReasoner(ReasoningModel):
         self.chat = chat
         self.prompts = prompts or Prompts()
         self.name = name
+        self.usage = getattr(chat, "usage", None)  # token counts, when the chat keeps them
 
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None

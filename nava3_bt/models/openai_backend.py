@@ -152,6 +152,7 @@ class OpenAIPointer(PointingModel):
         self.prompts = prompts or Prompts()
         self.name = f"openai:{chat.endpoint.model}"
         self.convention = chat.endpoint.convention
+        self.usage = chat.usage
 
     def point(self, frame: RGBDFrame, query: str) -> str:
         return self.chat.complete([user_message(self.prompts.point.format(query=query), frame.rgb)])
