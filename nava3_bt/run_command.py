@@ -161,6 +161,7 @@ class ProgressView(py_trees.visitors.VisitorBase):
 
 def run_command(args: argparse.Namespace) -> int:
     from nava3_bt.sim_mission import SimMission, SimMissionConfig
+    from nava3_bt.sim_stubs.sim_pointer import SimPointer
 
     if args.model_latency < 0 or not math.isfinite(args.model_latency):
         raise UserError("--model-latency must be a non-negative number of seconds")
@@ -195,9 +196,10 @@ def run_command(args: argparse.Namespace) -> int:
             f"{math.degrees(start.yaw):.0f} deg); {mission.context.reasoner.name} reasoner, "
             f"{mission.context.pointer.name} pointer"
         )
-        print(
-            "note: SIMULATED perception (ground-truth instance masks); results are not real-robot results"
-        )
+        if isinstance(mission.context.pointer, SimPointer):
+            print(
+                "note: SIMULATED perception (ground-truth instance masks); results are not real-robot results"
+            )
     report = mission.run(visitors=[progress] if progress else [])
     if args.json:
         print(json.dumps(report.as_dict()))
