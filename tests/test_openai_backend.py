@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import socket
 import time
 
@@ -335,3 +336,28 @@ def test_token_counts_land_on_the_call_record(server: FakeOpenAI) -> None:
     assert (record.prompt_tokens, record.completion_tokens) == (11, 7)  # the server's usage block
     assert record.reply == "[(0.5, 0.5)]" and record.seconds > 0
     pool.shutdown()
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ("reasoner: [1, 2]\n", "each a mapping"),
+        ("pointer: {backend: transformers, path: 5}\n", "pointer.path: expected str, got 5"),
+        ("pointer: {backend: transformers}\n", "pointer: missing option(s) path"),
+        ("reasoner: {backend: offline, fallback: 5}\n", "reasoner.fallback is a backend name"),
+        (
+            "reasoner: {backend: openai, timeout: abc}\n",
+            "reasoner.timeout: expected float, got 'abc'",
+        ),
+    ],
+)
+def test_malformed_models_files_are_one_line_errors(tmp_path, text: str, expected: str) -> None:
+    from nava3_bt.models.registry import build_pointer, build_reasoner, load_models_file
+
+    path = tmp_path / "models.yaml"
+    path.write_text(text)
+    with pytest.raises(UserError, match=re.escape(expected)):
+        config = load_models_file(path)
+        build_reasoner(None, config, lambda: None) if "reasoner" in config else build_pointer(
+            None, config, None
+        )

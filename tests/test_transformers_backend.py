@@ -10,6 +10,7 @@ import pytest
 from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
 from nava3_bt.errors import UserError
 from nava3_bt.models.point_parsing import parse_points, smart_resize
+from nava3_bt.models.prompts import GLOBAL
 from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL, TransformersPointer
 from tests.tiny_qwen import build_tiny_qwen
 
@@ -104,14 +105,27 @@ def test_the_reasoner_runs_the_papers_prompts_on_the_local_checkpoint(checkpoint
     from nava3_bt.models.interfaces import RegionOption
     from nava3_bt.models.transformers_backend import TransformersReasoner
 
-    reasoner = TransformersReasoner(
-        QwenVL(LocalCheckpoint(path=checkpoint, dtype="float32", max_new_tokens=5))
-    )
+    qwen = QwenVL(LocalCheckpoint(path=checkpoint, dtype="float32", max_new_tokens=5))
+    asked: list[list[dict]] = []
+    complete = qwen.complete
+
+    def recording(messages, json_reply=False):
+        asked.append(messages)
+        return complete(messages, json_reply)
+
+    qwen.complete = recording
+    reasoner = TransformersReasoner(qwen)
     regions = [RegionOption("Tea Room", "room", ()), RegionOption("Balcony", "room", ())]
     try:
         goal = reasoner.infer_goal(
             "I want a cup of coffee", regions, np.zeros((60, 80, 3), np.uint8)
         )
     except ModelError:
-        return
-    assert set(goal.ranked_regions) == {"Tea Room", "Balcony"}
+        goal = None
+    # The local model really was asked the paper's prompt, with the global view as an image.
+    first = asked[0][0]["content"]
+    assert first[0]["type"] == "image"
+    assert first[1]["text"].startswith(GLOBAL.format(instruction="I want a cup of coffee"))
+    assert len(asked) >= 2  # then the extraction (JSON, or the follow-up questions)
+    if goal is not None:
+        assert set(goal.ranked_regions) == {"Tea Room", "Balcony"}

@@ -1,1 +1,1 @@
-"""Model seams (Reasoning-VLM, Pointing-VLM), their offline defaults, parsing and the executor."""
+"""Model seams (Reasoning-VLM, Pointing-VLM), their backends, prompts and reply parsing."""

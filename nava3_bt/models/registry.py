@@ -38,33 +38,60 @@ def load_models_file(path: Path | None) -> dict[str, Any]:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}" if mark else ""
         raise UserError(f"{path}{where}: malformed YAML in models file") from None
-    if not isinstance(data, dict) or set(data) - set(SECTIONS):
-        raise UserError(f"{path}: a models file has the sections {', '.join(SECTIONS)} (mappings)")
+    if (
+        not isinstance(data, dict)
+        or set(data) - set(SECTIONS)
+        or not all(isinstance(v, dict) for v in data.values())
+    ):
+        raise UserError(
+            f"{path}: a models file has the sections {', '.join(SECTIONS)}, each a mapping"
+        )
+    fallback = data.get("reasoner", {}).get("fallback")
+    if fallback is not None and not (
+        isinstance(fallback, str)
+        or (isinstance(fallback, list) and all(isinstance(n, str) for n in fallback))
+    ):
+        raise UserError(f"{path}: reasoner.fallback is a backend name or a list of them")
     return data
+
+
+def _options(section: dict[str, Any], cls: type, where: str) -> dict[str, Any]:
+    """A section's options for the dataclass `cls`, checked: names known, types as declared."""
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    options = {k: v for k, v in section.items() if k not in ("backend", "fallback")}
+    unknown = sorted(set(options) - set(fields))
+    if unknown:
+        raise UserError(
+            f"{where}: unknown option(s) {', '.join(unknown)}; known: {', '.join(sorted(fields))}"
+        )
+    missing = sorted(
+        n for n, f in fields.items() if f.default is dataclasses.MISSING and n not in options
+    )
+    if missing:
+        raise UserError(f"{where}: missing option(s) {', '.join(missing)}")
+    for name, value in options.items():
+        default = fields[name].default
+        expected = type(default) if default is not dataclasses.MISSING else str
+        ok = (
+            isinstance(value, int | float) and not isinstance(value, bool)
+            if expected in (int, float)
+            else (isinstance(value, expected))
+        )
+        if not ok:
+            raise UserError(f"{where}.{name}: expected {expected.__name__}, got {value!r}")
+    return options
 
 
 def _endpoint(section: dict[str, Any], where: str):
     from nava3_bt.models.openai_backend import OpenAIEndpoint
 
-    known = {f.name for f in dataclasses.fields(OpenAIEndpoint)}
-    options = {k: v for k, v in section.items() if k != "backend"}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise UserError(
-            f"{where}: unknown option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
-        )
-    return OpenAIEndpoint(**options)
+    return OpenAIEndpoint(**_options(section, OpenAIEndpoint, where))
 
 
 def _local_model(section: dict[str, Any], where: str):
     from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL
 
-    options = {k: v for k, v in section.items() if k != "backend"}
-    known = {f.name for f in dataclasses.fields(LocalCheckpoint)}
-    if "path" not in options or set(options) - known:
-        raise UserError(
-            f"{where}: the transformers backend takes {', '.join(sorted(known))} (path required)"
-        )
+    options = _options(section, LocalCheckpoint, where)
     return QwenVL(LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()}))
 
 
