@@ -14,22 +14,11 @@ import numpy as np
 
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
+from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
 from nava3_bt.mapping.grid import OccupancyGrid
 
 MODELS = ("unicycle", "holonomic")
-
-
-@dataclass(frozen=True)
-class BaseLimits:
-    """Velocity (m/s, rad/s) and acceleration (m/s^2, rad/s^2) limits."""
-
-    max_linear: float = 0.8
-    max_lateral: float = 0.0
-    max_angular: float = 1.5
-    max_linear_accel: float = 1.0
-    max_lateral_accel: float = 1.0
-    max_angular_accel: float = 3.0
 
 
 @dataclass(frozen=True)
