@@ -30,6 +30,10 @@ class Pose2D:
         )
 
 
+# Where odometry starts when a profile does not place it in the map: the map's origin.
+ODOM_ORIGIN = Pose2D(0.0, 0.0, 0.0)
+
+
 def wrap_angle(angle: float) -> float:
     """Angle wrapped to [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi

@@ -20,7 +20,7 @@ import threading
 import time
 from typing import Any
 
-from nava3_bt.drivers.base import Base, BaseHealth, Pose2D
+from nava3_bt.drivers.base import ODOM_ORIGIN, Base, BaseHealth, Pose2D
 from nava3_bt.drivers.command_stream import CommandStream
 from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity, VelocityRamp
 from nava3_bt.errors import UserError
@@ -78,7 +78,7 @@ class Go2Base(Base):
         domain_id: int = 0,
         network_interface: str | None = None,
         limits: BaseLimits | None = None,
-        odom_origin: Pose2D = Pose2D(0.0, 0.0, 0.0),
+        odom_origin: Pose2D = ODOM_ORIGIN,
         command_period: float = 0.05,
         command_timeout: float = 0.5,
         feedback_timeout: float = 0.5,

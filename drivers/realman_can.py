@@ -20,7 +20,7 @@ from typing import Any
 import can
 import cantools
 
-from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
+from nava3_bt.drivers.base import ODOM_ORIGIN, Base, BaseHealth, Pose2D, wrap_angle
 from nava3_bt.drivers.command_stream import CommandStream
 from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity, VelocityRamp
 
@@ -63,7 +63,7 @@ class RealManCanBase(Base):
         bus_config: dict[str, Any] | None = None,
         limits: BaseLimits | None = None,
         track_width: float = 0.5,
-        odom_origin: Pose2D = Pose2D(0.0, 0.0, 0.0),
+        odom_origin: Pose2D = ODOM_ORIGIN,
         command_period: float = 0.02,
         command_timeout: float = 0.5,
         feedback_timeout: float = 0.5,

@@ -57,7 +57,7 @@ def test_dbc_encodes_the_protocol_examples() -> None:
 
 
 def test_open_enters_can_mode_and_streams_zeros_at_50_hz(robot) -> None:
-    driver, peer, _ = robot
+    _, peer, _ = robot
     assert peer.mode == 1
     start = len(peer.received)
     time.sleep(1.0)
@@ -134,7 +134,7 @@ def test_error_bits_are_named_faults_and_clear_faults_clears_them(robot) -> None
 
 
 def test_a_hung_executive_brings_the_base_to_a_stop(robot) -> None:
-    driver, peer, rig = robot
+    driver, peer, _ = robot
     hold(0.6, lambda: driver.set_velocity(0.4, 0.0))
     hung_at = time.monotonic()  # the executive stops calling, the process stays alive
     assert wait_for(lambda: peer.received[-1].linear == 0.0, timeout=1.5)
