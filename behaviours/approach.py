@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.motion import PathDrive
+from nava3_bt.motion import BaseNavigationDrive, PathDrive
 from nava3_bt.path_following import turn_towards
 
 
@@ -28,7 +28,7 @@ class Approach(MissionLeaf):
             self._target,
             (pose.x, pose.y),
         )
-        self._drive: PathDrive | None = None
+        self._drive: PathDrive | BaseNavigationDrive | None = None
         self._facing = False
 
     def _standoff(

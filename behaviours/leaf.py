@@ -5,8 +5,9 @@ from __future__ import annotations
 import py_trees
 
 from nava3_bt.blackboard import attach_keys, fail
+from nava3_bt.drivers.base import NavigatingBase
 from nava3_bt.mission_context import MissionContext
-from nava3_bt.motion import PathDrive
+from nava3_bt.motion import BaseNavigationDrive, PathDrive
 
 Status = py_trees.common.Status
 
@@ -20,9 +21,12 @@ class MissionLeaf(py_trees.behaviour.Behaviour):
         self.context = context
         self.bb = attach_keys(self, reads=self.READS, writes=(*self.WRITES, "failure_reason"))
 
-    def path_drive(self) -> PathDrive:
-        """A path follower on this mission's base, planner and workers."""
+    def path_drive(self) -> PathDrive | BaseNavigationDrive:
+        """A path follower on this mission's base, planner and workers; or, when the base
+        navigates by itself and the settings allow it, the base's own navigation."""
         ctx = self.context
+        if isinstance(ctx.base, NavigatingBase) and ctx.settings.use_base_navigation:
+            return BaseNavigationDrive(base=ctx.base, clock=ctx.clock)
         return PathDrive(
             base=ctx.base,
             planner=ctx.planner,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import abc
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -77,3 +78,34 @@ class Base(Closeable):
     @abc.abstractmethod
     def health(self) -> BaseHealth:
         """E-stop, faults, collisions and staleness of the base's feedback."""
+
+
+class NavigationState(enum.Enum):
+    IDLE = "idle"
+    ACTIVE = "active"
+    SUCCEEDED = "succeeded"
+    FAILED = "failed"
+    CANCELED = "canceled"
+
+
+@dataclass(frozen=True)
+class NavigationStatus:
+    state: NavigationState
+    message: str = ""
+
+
+class NavigatingBase(Base):
+    """A base that plans and drives to a map pose by itself (e.g. a chassis with its own
+    navigation stack). The tree hands it waypoints instead of following its own path."""
+
+    @abc.abstractmethod
+    def go_to(self, goal: Pose2D) -> None:
+        """Start navigating to `goal` (map frame); returns at once."""
+
+    @abc.abstractmethod
+    def navigation_status(self) -> NavigationStatus:
+        """Where the last `go_to` stands."""
+
+    @abc.abstractmethod
+    def cancel_navigation(self) -> None:
+        """Abandon the current goal; the base stops."""

@@ -26,6 +26,7 @@ class MissionSettings:
     max_replans: int = 3  # replans after being blocked before a path counts as blocked
     local_view_radius: float = 4.0  # m of map around the robot in the local view
     seed: int = 0
+    use_base_navigation: bool = True  # a base with its own navigation gets the waypoints
 
 
 @dataclass

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import py_trees
 
 from nava3_bt.clock import Clock
-from nava3_bt.drivers.base import Base
+from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState, Pose2D
 from nava3_bt.path_following import PurePursuit
 from nava3_bt.planning import GridPlanner
 from nava3_bt.workers import WorkerCall, WorkerPool
@@ -124,4 +124,41 @@ class PathDrive:
             self._plan_call = None
         self._follower = None
         self._backing_up_until = None
+        self.base.stop()
+
+
+class BaseNavigationDrive:
+    """The PathDrive interface over a base that navigates by itself (`NavigatingBase`)."""
+
+    def __init__(self, *, base: NavigatingBase, clock: Clock, timeout: float = 120.0) -> None:
+        self.base = base
+        self.clock = clock
+        self.timeout = timeout
+        self.goal: Point2 | None = None
+        self._started = 0.0
+
+    def start(self, goal: Point2) -> None:
+        self.goal = goal
+        pose = self.base.pose()
+        # Arrive facing along the direction of travel, as a path follower would.
+        heading = math.atan2(goal[1] - pose.y, goal[0] - pose.x)
+        self.base.go_to(Pose2D(goal[0], goal[1], heading))
+        self._started = self.clock.now()
+
+    def poll(self) -> DriveOutcome:
+        status = self.base.navigation_status()
+        if status.state == NavigationState.SUCCEEDED:
+            return DriveOutcome(Status.SUCCESS, "arrived")
+        if status.state in (NavigationState.FAILED, NavigationState.CANCELED):
+            return DriveOutcome(Status.FAILURE, f"the base's navigation gave up: {status.message}")
+        if self.clock.now() - self._started > self.timeout:
+            self.base.cancel_navigation()
+            return DriveOutcome(
+                Status.FAILURE, f"the base did not arrive within {self.timeout:g} s"
+            )
+        remaining = math.dist((self.base.pose().x, self.base.pose().y), self.goal or (0.0, 0.0))
+        return DriveOutcome(Status.RUNNING, f"the base is navigating, {remaining:.1f} m to go")
+
+    def cancel(self) -> None:
+        self.base.cancel_navigation()
         self.base.stop()
