@@ -9,6 +9,7 @@ from nava3_bt import __version__
 from nava3_bt.errors import UserError
 from nava3_bt.point_command import add_point_command
 from nava3_bt.reason_command import add_reason_command
+from nava3_bt.robots_command import add_robots_command
 from nava3_bt.run_command import add_run_command
 from nava3_bt.sim_commands import add_sim_commands
 
@@ -26,6 +27,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_reason_command(subparsers)
     add_point_command(subparsers)
     add_sim_commands(subparsers)
+    add_robots_command(subparsers)
     return parser
 
 

@@ -19,8 +19,6 @@ from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
 from nava3_bt.sim_commands import parse_pose
 from nava3_bt.trees.variants import VARIANTS
 
-ROBOTS = ("sim",)
-
 
 def add_run_command(subparsers: argparse._SubParsersAction) -> None:
     run = subparsers.add_parser(
@@ -44,7 +42,12 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         help="what the user wants, e.g. 'I want a cup of coffee'",
     )
     run.add_argument(
-        "--robot", default="sim", choices=ROBOTS, help="the robot to drive (default sim)"
+        "--robot",
+        default="sim",
+        metavar="PROFILE",
+        help="robot profile: sim (default), realman-can, realman-tcp, go2 (see `nava3 robots`) or a"
+        " profile .yaml. With a real driver the mission runs through that driver, over its real"
+        " transport, against a simulated robot that speaks the protocol, in real time",
     )
     run.add_argument(
         "--start",
@@ -186,6 +189,7 @@ def run_command(args: argparse.Namespace) -> int:
         reasoner=args.reasoner,
         pointer=args.pointer,
         models=load_models_file(args.models),
+        robot=args.robot,
     )
     mission = SimMission(config)
     progress = None if args.json else ProgressView(mission.sim.clock)
@@ -194,7 +198,12 @@ def run_command(args: argparse.Namespace) -> int:
         print(
             f"mission: {args.instruction!r} in {mission.world.name} from ({start.x:.2f}, {start.y:.2f}, "
             f"{math.degrees(start.yaw):.0f} deg); {mission.context.reasoner.name} reasoner, "
-            f"{mission.context.pointer.name} pointer"
+            f"{mission.context.pointer.name} pointer; robot {mission.profile.name}"
+            + (
+                ""
+                if mission.peer_robot is None
+                else f" (real {mission.profile.driver} driver against a simulated peer, real time)"
+            )
         )
         if isinstance(mission.context.pointer, SimPointer):
             print(

@@ -12,7 +12,9 @@ import py_trees
 from shapely.geometry import Point
 
 from nava3_bt.blackboard import NAMESPACE, reset_mission_state
+from nava3_bt.clock import WallClock
 from nava3_bt.drivers.base import Pose2D
+from nava3_bt.drivers.robot_profile import RobotProfile, load_profile
 from nava3_bt.errors import UserError
 from nava3_bt.mission_context import MissionContext, MissionSettings
 from nava3_bt.models.interfaces import RegionOption
@@ -22,9 +24,10 @@ from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.planning import GridPlanner, PlannerSettings
 from nava3_bt.runner import MissionRunner, RunOutcome
 from nava3_bt.sim_stubs.mission_evaluation import evaluate
+from nava3_bt.sim_stubs.peer_robot import PeerRobot
 from nava3_bt.sim_stubs.sim_camera import DepthNoise
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
-from nava3_bt.sim_stubs.simulator import Simulator
+from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator
 from nava3_bt.sim_stubs.world import World
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map, labelled_regions
@@ -51,6 +54,7 @@ class SimMissionConfig:
     models: dict[str, Any] = field(default_factory=dict)  # the models file's content
     rate_hz: float = 20.0
     settings: MissionSettings = field(default_factory=MissionSettings)
+    robot: str = "sim"  # profile name or path; a real driver runs against a protocol peer
 
 
 @dataclass
@@ -79,10 +83,24 @@ class MissionReport:
     final_pose: list[float]
     model_calls: int
     rationale: str
+    robot: str = "sim"
+    driver: str = "sim"
     perception: str = PERCEPTION_NOTE
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
+
+
+def robot_spec(profile: RobotProfile) -> RobotSpec:
+    """The simulated robot a profile describes (the profile's limits are its hardware)."""
+    return RobotSpec(
+        model=profile.kinematics,
+        radius=profile.footprint_radius,
+        height=profile.height,
+        limits=profile.limits,
+        mount=profile.camera.mount,
+        intrinsics=profile.camera.nominal_intrinsics(),
+    )
 
 
 class SimMission:
@@ -104,15 +122,31 @@ class SimMission:
                 raise UserError(
                     f"goal instance {config.goal!r} is not in world {self.world.name!r}"
                 ) from None
+        self.profile = load_profile(config.robot)
         self.map = build_map(self.world)
-        planner = GridPlanner(self.map.grid, PlannerSettings(robot_radius=0.3))
+        planner = GridPlanner(
+            self.map.grid, PlannerSettings(robot_radius=self.profile.footprint_radius)
+        )
         start = config.start or self._sample_start(planner, config.seed)
         if not planner.is_traversable((start.x, start.y)):
             raise UserError(
                 f"start pose ({start.x:g}, {start.y:g}) is not free space the robot fits in"
             )
         self.start = start
-        self.sim = Simulator(self.world, start=start, depth_noise=DepthNoise(seed=config.seed))
+        self.sim = Simulator(
+            self.world,
+            start=start,
+            robot=robot_spec(self.profile),
+            depth_noise=DepthNoise(seed=config.seed),
+        )
+        # A real driver needs the sim on wall time and its protocol peer; `run` stops both.
+        self.peer_robot = (
+            None
+            if self.profile.driver == "sim"
+            else PeerRobot(profile=self.profile, sim=self.sim, planner=planner)
+        )
+        base = self.sim.base if self.peer_robot is None else self.peer_robot.base
+        clock = self.sim.clock if self.peer_robot is None else WallClock()
         regions = [
             RegionOption(r.label, r.level, r.polygon, r.room) for r in labelled_regions(self.world)
         ]
@@ -125,7 +159,7 @@ class SimMission:
         self.models = WorkerPool(latency=config.model_latency)
         self.compute = WorkerPool()
         self.context = MissionContext(
-            base=self.sim.base,
+            base=base,
             camera=self.sim.camera,
             reasoner=build_reasoner(config.reasoner, config.models, shared_embedder),
             pointer=build_pointer(
@@ -137,7 +171,7 @@ class SimMission:
             ),
             models=self.models,
             compute=self.compute,
-            clock=self.sim.clock,
+            clock=clock,
             grid=self.map.grid,
             planner=planner,
             regions=inputs.regions,
@@ -163,12 +197,13 @@ class SimMission:
         raise UserError(f"no free start pose found in world {self.world.name!r}")
 
     def run(self, visitors: list[py_trees.visitors.VisitorBase] | None = None) -> MissionReport:
+        lock_step = self.peer_robot is None
         runner = MissionRunner(
             root=self.root,
-            base=self.sim.base,
-            clock=self.sim.clock,
+            base=self.context.base,
+            clock=self.context.clock,
             rate_hz=self.config.rate_hz,
-            sim_step=self.sim.step,
+            sim_step=self.sim.step if lock_step else None,
             workers=(self.models,),
             compute=(self.compute,),
             visitors=visitors or [],
@@ -178,7 +213,13 @@ class SimMission:
         finally:
             self.models.shutdown()
             self.compute.shutdown()
+            self.close()
         return self._report(outcome)
+
+    def close(self) -> None:
+        """Stop the driver, its peer and the wall-time simulator (nothing to do in lock-step)."""
+        if self.peer_robot is not None:
+            self.peer_robot.close()
 
     def _report(self, outcome: RunOutcome) -> MissionReport:
         state = py_trees.blackboard.Blackboard.storage
@@ -226,6 +267,8 @@ class SimMission:
             final_pose=[round(final.x, 3), round(final.y, 3), round(math.degrees(final.yaw), 1)],
             model_calls=len(self.models.records),
             rationale=goal.rationale if goal else "",
+            robot=self.profile.name,
+            driver=self.profile.driver,
             perception=PERCEPTION_NOTE
             if isinstance(self.context.pointer, SimPointer)
             else self.context.pointer.name,

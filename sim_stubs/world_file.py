@@ -6,15 +6,12 @@ CLI can print one line instead of a traceback.
 
 from __future__ import annotations
 
-import difflib
 import itertools
 import math
-from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
 from shapely.geometry import Point, Polygon
 from shapely.strtree import STRtree
 
@@ -31,6 +28,16 @@ from nava3_bt.sim_stubs.world import (
     Wall,
     World,
 )
+from nava3_bt.yaml_document import DocumentProblem as WorldProblem
+from nava3_bt.yaml_document import Section as _Section
+from nava3_bt.yaml_document import choice as _choice
+from nava3_bt.yaml_document import flag as _flag
+from nava3_bt.yaml_document import items as _list
+from nava3_bt.yaml_document import located_problems, read_document
+from nava3_bt.yaml_document import non_negative as _non_negative
+from nava3_bt.yaml_document import numbers as _numbers
+from nava3_bt.yaml_document import positive as _positive
+from nava3_bt.yaml_document import text as _text
 
 # Named colours keep hand-written worlds readable; anything else is "#rrggbb" or [r, g, b].
 NAMED_COLORS: dict[str, str] = {
@@ -58,128 +65,6 @@ NAMED_COLORS: dict[str, str] = {
 SHAPES = ("box", "cylinder", "mesh")
 BUILTIN_PACKAGE = "nava3_bt.sim_stubs"
 BUILTIN_DIR = "worlds"
-
-
-class _Lines:
-    """Line numbers of every YAML node, keyed by its key path ("objects[3].pose")."""
-
-    def __init__(self) -> None:
-        self.by_path: dict[str, int] = {}
-
-    def line(self, path: str) -> int | None:
-        while path:
-            if path in self.by_path:
-                return self.by_path[path]
-            path = path.rpartition("[")[0] if path.endswith("]") else path.rpartition(".")[0]
-        return self.by_path.get("")
-
-
-def _to_python(node: yaml.Node, path: str, lines: _Lines) -> Any:
-    lines.by_path[path] = node.start_mark.line + 1
-    if isinstance(node, yaml.MappingNode):
-        out: dict[str, Any] = {}
-        for key_node, value_node in node.value:
-            key = str(key_node.value)
-            child = f"{path}.{key}" if path else key
-            if key in out:
-                raise WorldProblem(child, f"key {key!r} appears twice")
-            out[key] = _to_python(value_node, child, lines)
-        return out
-    if isinstance(node, yaml.SequenceNode):
-        return [_to_python(n, f"{path}[{i}]", lines) for i, n in enumerate(node.value)]
-    return yaml.safe_load(yaml.serialize(node))
-
-
-class WorldProblem(Exception):
-    """A problem at a key path of a world document; loaders turn it into a WorldError line."""
-
-    def __init__(self, path: str, message: str) -> None:
-        super().__init__(message)
-        self.path = path
-        self.message = message
-
-
-class _Section:
-    """A mapping being read: typed getters, and `done()` rejects keys nobody read."""
-
-    def __init__(self, data: Any, path: str) -> None:
-        if not isinstance(data, dict):
-            raise WorldProblem(path, f"expected a mapping, got {_kind(data)}")
-        self.data = data
-        self.path = path
-        self.seen: set[str] = set()
-
-    def key_path(self, key: str) -> str:
-        return f"{self.path}.{key}" if self.path else key
-
-    def get(self, key: str, convert: Callable[[Any, str], Any], default: Any = ...) -> Any:
-        self.seen.add(key)
-        if key not in self.data:
-            if default is ...:
-                # A typo of a required key is likelier than an omission: say so.
-                typo = difflib.get_close_matches(
-                    key, [k for k in self.data if k not in self.seen], n=1
-                )
-                if typo:
-                    raise WorldProblem(
-                        self.key_path(typo[0]), f"unknown key {typo[0]!r} (did you mean {key!r}?)"
-                    )
-                raise WorldProblem(self.path, f"missing required key {key!r}")
-            return default
-        return convert(self.data[key], self.key_path(key))
-
-    def done(self) -> None:
-        for key in self.data:
-            if key not in self.seen:
-                close = difflib.get_close_matches(key, sorted(self.seen), n=1)
-                hint = f" (did you mean {close[0]!r}?)" if close else ""
-                known = ", ".join(sorted(self.seen))
-                raise WorldProblem(self.key_path(key), f"unknown key {key!r}{hint}; known: {known}")
-
-
-def _kind(value: Any) -> str:
-    return "nothing" if value is None else type(value).__name__
-
-
-def _number(value: Any, path: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise WorldProblem(path, f"expected a number, got {value!r}")
-    return float(value)
-
-
-def _positive(value: Any, path: str) -> float:
-    number = _number(value, path)
-    if number <= 0.0:
-        raise WorldProblem(path, f"must be > 0, got {value!r}")
-    return number
-
-
-def _non_negative(value: Any, path: str) -> float:
-    number = _number(value, path)
-    if number < 0.0:
-        raise WorldProblem(path, f"must be >= 0, got {value!r}")
-    return number
-
-
-def _text(value: Any, path: str) -> str:
-    if not isinstance(value, str) or not value.strip():
-        raise WorldProblem(path, f"expected non-empty text, got {value!r}")
-    return value.strip()
-
-
-def _flag(value: Any, path: str) -> bool:
-    if not isinstance(value, bool):
-        raise WorldProblem(path, f"expected true or false, got {value!r}")
-    return value
-
-
-def _numbers(count: int) -> Callable[[Any, str], tuple[float, ...]]:
-    def convert(value: Any, path: str) -> tuple[float, ...]:
-        if not isinstance(value, list) or len(value) != count:
-            raise WorldProblem(path, f"expected a list of {count} numbers, got {value!r}")
-        return tuple(_number(v, f"{path}[{i}]") for i, v in enumerate(value))
-
-    return convert
 
 
 def _polygon(value: Any, path: str) -> tuple[Point2, ...]:
@@ -220,21 +105,6 @@ def _color(value: Any, path: str) -> Color:
     if any(not 0.0 <= c <= 255.0 for c in rgb):
         raise WorldProblem(path, "colour components must be within 0-255")
     return tuple(c / 255.0 for c in rgb)  # type: ignore[return-value]
-
-
-def _choice(options: tuple[str, ...]) -> Callable[[Any, str], str]:
-    def convert(value: Any, path: str) -> str:
-        if value not in options:
-            raise WorldProblem(path, f"expected one of {', '.join(options)}, got {value!r}")
-        return value
-
-    return convert
-
-
-def _list(value: Any, path: str) -> list[Any]:
-    if not isinstance(value, list):
-        raise WorldProblem(path, f"expected a list, got {_kind(value)}")
-    return value
 
 
 class _Parser:
@@ -536,30 +406,11 @@ def builtin_world_names() -> list[str]:
 
 def load_world_file(path: Path) -> World:
     """Parse and validate a world YAML file; every problem is one `WorldError` line."""
-    lines = _Lines()
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise WorldError(f"{path}: cannot read world file ({exc.strerror or exc})") from None
-    try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise WorldError(f"{path}{where}: malformed YAML: {problem}") from None
-    if node is None:
-        raise WorldError(f"{path}: world file is empty")
-    try:
-        data = _to_python(node, "", lines)
+    data, lines = read_document(path, "world file", WorldError)
+    with located_problems(path, lines, WorldError):
         parser = _Parser(path)
         world, tolerance, check_overlaps = parser.world(data)
         validate(world, tolerance, check_overlaps=check_overlaps)
-    except WorldProblem as problem:
-        line = lines.line(problem.path)
-        where = f":{line}" if line else ""
-        key = f" {problem.path}:" if problem.path else ""
-        raise WorldError(f"{path}{where}:{key} {problem.message}") from None
     return world
 
 

@@ -41,7 +41,7 @@ def test_status_gives_the_chassis_pose(robot) -> None:
 
 
 def test_go_to_lets_the_chassis_navigate_and_reports_success(robot) -> None:
-    driver, peer, rig = robot
+    driver, peer, _ = robot
     driver.go_to(Pose2D(11.5, 10.8, 0.5))
     assert wait_for(lambda: driver.navigation_status().state == NavigationState.ACTIVE)
     assert wait_for(

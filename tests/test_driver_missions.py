@@ -1,0 +1,43 @@
+"""Whole missions through each real driver against its simulated protocol peer (real time)."""
+
+from __future__ import annotations
+
+import time
+
+import pytest
+
+from nava3_bt.drivers.base import Pose2D
+from nava3_bt.sim_mission import SimMission, SimMissionConfig
+
+START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
+
+
+@pytest.mark.parametrize("robot", ["realman-can", "realman-tcp", "go2"])
+def test_the_coffee_mission_succeeds_through_each_real_driver(robot: str) -> None:
+    if robot == "go2":
+        pytest.importorskip("unitree_sdk2py", reason="the go2 extra is not installed")
+    mission = SimMission(
+        SimMissionConfig(
+            world="office", instruction="I want a cup of coffee", start=START, robot=robot
+        )
+    )
+    assert mission.peer_robot is not None
+    peer = mission.peer_robot.peer
+    report = mission.run()
+    assert report.success, report.failure_reason
+    assert report.driver == robot and report.target_instance == "coffee_machine"
+    assert report.mission_time_s == pytest.approx(report.wall_time_s, rel=0.05)  # real time
+    # After the run: the driver is closed, its stream has ended and the robot stands still.
+    assert mission.sim.base.command == (0.0, 0.0, 0.0)  # the robot's last order was: stop
+    for _ in range(50):  # let the (now lock-step) simulator play out the deceleration
+        mission.sim.step(0.02)
+    assert mission.sim.base.velocity == (0.0, 0.0, 0.0)
+    if robot == "realman-can":
+        count = len(peer.received)
+        assert peer.received[-1].linear == 0.0 and peer.received[-1].angular == 0.0
+        time.sleep(0.1)
+        assert len(peer.received) == count
+    elif robot == "go2":
+        assert peer.calls.get(1003, 0) >= 1  # StopMove
+    else:
+        assert peer.requests[-1][1].endswith("linear_velocity=0.000")
