@@ -13,7 +13,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from nava3_bt.drivers.base import Pose2D
+from nava3_bt.drivers.base import ODOM_ORIGIN, Pose2D
 from nava3_bt.drivers.camera import CameraIntrinsics
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
@@ -70,7 +70,7 @@ class RobotProfile:
     height: float
     limits: BaseLimits
     camera: CameraProfile
-    map_from_odom: Pose2D = Pose2D(0.0, 0.0, 0.0)
+    map_from_odom: Pose2D = ODOM_ORIGIN
     track_width: float | None = None  # realman-can
     can: dict[str, Any] = field(default_factory=dict)  # python-can Bus keywords
     tcp: dict[str, Any] = field(default_factory=dict)  # host, port
@@ -168,7 +168,7 @@ def _parse(top: Section, source: str) -> RobotProfile:
         height=top.get("height", positive, 1.2),
         limits=top.get("limits", _limits),
         camera=top.get("camera", _camera),
-        map_from_odom=top.get("map_from_odom", _pose, Pose2D(0.0, 0.0, 0.0)),
+        map_from_odom=top.get("map_from_odom", _pose, ODOM_ORIGIN),
         track_width=top.get("track_width", positive, None),
         can=top.get("can", _mapping, {}),
         tcp=top.get("tcp", _connection({"host": str, "port": int}), {}),
