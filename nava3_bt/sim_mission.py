@@ -139,14 +139,6 @@ class SimMission:
             robot=robot_spec(self.profile),
             depth_noise=DepthNoise(seed=config.seed),
         )
-        # A real driver needs the sim on wall time and its protocol peer; `run` stops both.
-        self.peer_robot = (
-            None
-            if self.profile.driver == "sim"
-            else PeerRobot(profile=self.profile, sim=self.sim, planner=planner)
-        )
-        base = self.sim.base if self.peer_robot is None else self.peer_robot.base
-        clock = self.sim.clock if self.peer_robot is None else WallClock()
         regions = [
             RegionOption(r.label, r.level, r.polygon, r.room) for r in labelled_regions(self.world)
         ]
@@ -156,19 +148,31 @@ class SimMission:
             settings = dataclasses.replace(
                 settings, waypoints_per_region=inputs.waypoints_per_region
             )
+        reasoner = build_reasoner(config.reasoner, config.models, shared_embedder)
+        pointer = build_pointer(
+            config.pointer,
+            config.models,
+            lambda: SimPointer(
+                self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
+            ),
+        )
+        # A real driver needs the sim on wall time and its protocol peer; `run` stops both.
+        # They start after the models load: loading holds the interpreter for a while and
+        # would starve the driver's command stream.
+        self.peer_robot = (
+            None
+            if self.profile.driver == "sim"
+            else PeerRobot(profile=self.profile, sim=self.sim, planner=planner)
+        )
+        base = self.sim.base if self.peer_robot is None else self.peer_robot.base
+        clock = self.sim.clock if self.peer_robot is None else WallClock()
         self.models = WorkerPool(latency=config.model_latency)
         self.compute = WorkerPool()
         self.context = MissionContext(
             base=base,
             camera=self.sim.camera,
-            reasoner=build_reasoner(config.reasoner, config.models, shared_embedder),
-            pointer=build_pointer(
-                config.pointer,
-                config.models,
-                lambda: SimPointer(
-                    self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
-                ),
-            ),
+            reasoner=reasoner,
+            pointer=pointer,
             models=self.models,
             compute=self.compute,
             clock=clock,

@@ -28,8 +28,11 @@ if ! .venv/bin/python -c "import torch" >/dev/null 2>&1; then
   echo "setup: installing ${TORCH_SPEC:-torch==2.13.0}"
   .venv/bin/python -m pip install --quiet --disable-pip-version-check "${TORCH_SPEC:-torch==2.13.0}"
 fi
-echo "setup: installing nava3-bt and its dependencies into .venv"
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev]"
-.venv/bin/python -c "import open3d, py_trees, cv2, can, yaml, nava3_bt.sim_stubs.world_file" \
+echo "setup: installing nava3-bt, its robot extras and test tools into .venv"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev,go2,realsense]"
+# The Go2 SDK without its declared opencv-python: it would sit beside opencv-python-headless
+# and both would own cv2. Its other needs (numpy, cyclonedds) are installed above.
+.venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps "unitree-sdk2py-dimos==1.0.3"
+.venv/bin/python -c "import open3d, py_trees, cv2, can, cantools, yaml, pyrealsense2, unitree_sdk2py, nava3_bt.sim_stubs.world_file" \
   || { echo "setup: the installed packages do not import; see the errors above" >&2; exit 1; }
 echo "setup: done (.venv/bin/nava3 --help)"

@@ -56,6 +56,7 @@ class AgileXBasePeer:
         self.battery_voltage = battery_voltage
         self.mode = 0  # standby at power-up
         self.estop = False
+        self.estop_time = float("inf")
         self.silent = False
         self.errors: set[str] = set()
         self.received: list[ReceivedCommand] = []
@@ -155,6 +156,7 @@ class AgileXBasePeer:
     # -- test controls ---------------------------------------------------------------------
     def press_estop(self) -> None:
         self.estop = True
+        self.estop_time = time.monotonic()
         with self.lock:
             self.base.stop()
 

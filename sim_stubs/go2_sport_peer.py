@@ -62,6 +62,7 @@ class Go2SportPeer:
         self.silent = False
         self.moves: list[ReceivedMove] = []
         self.calls: dict[int, int] = {}
+        self.call_times: list[tuple[float, int]] = []  # (monotonic time, api id), Move excluded
         self._origin = base.true_pose()
         self._last_move = -math.inf
         self._new_state = unitree_go_msg_dds__SportModeState_
@@ -80,6 +81,7 @@ class Go2SportPeer:
         if api_id == MOVE:
             return self._on_move(parameter)
         self._count(api_id)
+        self.call_times.append((time.monotonic(), api_id))
         if api_id == BALANCE_STAND:
             self.stand_locked = False
         if api_id in (STOP_MOVE, DAMP, STAND_DOWN, BALANCE_STAND):

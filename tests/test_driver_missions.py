@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 import time
 
 import pytest
@@ -41,3 +42,22 @@ def test_the_coffee_mission_succeeds_through_each_real_driver(robot: str) -> Non
         assert peer.calls.get(1003, 0) >= 1  # StopMove
     else:
         assert peer.requests[-1][1].endswith("linear_velocity=0.000")
+
+
+def test_an_estop_mid_mission_fails_it_and_leaves_the_base_stopped() -> None:
+    mission = SimMission(
+        SimMissionConfig(
+            world="office", instruction="I want a cup of coffee", start=START, robot="realman-can"
+        )
+    )
+    peer = mission.peer_robot.peer
+    timer = threading.Timer(4.0, peer.press_estop)
+    timer.start()
+    try:
+        report = mission.run()
+    finally:
+        timer.cancel()
+    assert not report.success and report.failure_reason == "e-stop"
+    assert report.mission_time_s < 6.0
+    assert mission.sim.base.command == (0.0, 0.0, 0.0)
+    assert all(f.linear == 0.0 for f in peer.received if f.time > peer.estop_time + 0.1)
