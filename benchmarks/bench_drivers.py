@@ -12,6 +12,7 @@ SIMULATED perception: the pointer reads ground-truth instance masks.
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import time
 
@@ -39,11 +40,7 @@ def move_stream(peer, begin: float, end: float) -> str:
     stops = [t for t, api in peer.call_times if api == STOP_MOVE]
     times = np.array([m.time for m in peer.moves if begin <= m.time <= end])
     # Gaps while moving: a StopMove between two Moves ends one motion and starts another.
-    gaps = [
-        b - a
-        for a, b in zip(times[:-1], times[1:], strict=True)
-        if not any(a < s < b for s in stops)
-    ]
+    gaps = [b - a for a, b in itertools.pairwise(times) if not any(a < s < b for s in stops)]
     gaps_ms = np.array(gaps) * 1000.0
     return (
         f"Move calls {len(times)} in {len(stops) + 1} motions; rate while moving"
