@@ -34,20 +34,33 @@ class Approach(MissionLeaf):
     def _standoff(
         self, target: tuple[float, float], here: tuple[float, float]
     ) -> tuple[float, float] | None:
-        """The reachable free point nearest the robot, `standoff` m from the target, in sight of it."""
+        """The reachable free point nearest the robot, `standoff` m from the target, in sight of it.
+
+        The grid sees furniture as walls: a cup in the middle of a table has no free cell in
+        grid sight. Then the nearest reachable point within the success radius will do; the
+        camera, above the table top, still sees the cup.
+        """
         ctx = self.context
         radius = ctx.settings.standoff
-        candidates = []
-        for r in (radius, radius + 0.1, radius - 0.1, radius + 0.2):
-            for angle in np.linspace(-math.pi, math.pi, 48, endpoint=False):
-                point = (target[0] + r * math.cos(angle), target[1] + r * math.sin(angle))
-                if ctx.planner.reachable(here, point) and ctx.planner.line_of_sight(
-                    point, target, ignore_radius=0.35
-                ):
+        reach = ctx.settings.success_radius - 0.05
+        for radii, need_sight in (
+            ((radius, radius + 0.1, radius - 0.1, radius + 0.2), True),
+            (tuple(np.arange(radius, reach, 0.05)), False),
+        ):
+            candidates = []
+            for r in radii:
+                for angle in np.linspace(-math.pi, math.pi, 48, endpoint=False):
+                    point = (target[0] + r * math.cos(angle), target[1] + r * math.sin(angle))
+                    if not ctx.planner.reachable(here, point):
+                        continue
+                    if need_sight and not ctx.planner.line_of_sight(
+                        point, target, ignore_radius=0.35
+                    ):
+                        continue
                     candidates.append((math.dist(point, here), point))
-            if candidates:
-                break
-        return min(candidates)[1] if candidates else None
+                if candidates:
+                    return min(candidates)[1]
+        return None
 
     def update(self) -> Status:
         if self._drive is None:

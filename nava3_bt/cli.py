@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from nava3_bt import __version__
+from nava3_bt.bench.bench_command import add_bench_command
 from nava3_bt.errors import UserError
 from nava3_bt.point_command import add_point_command
 from nava3_bt.reason_command import add_reason_command
@@ -28,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_point_command(subparsers)
     add_sim_commands(subparsers)
     add_robots_command(subparsers)
+    add_bench_command(subparsers)
     return parser
 
 

@@ -16,6 +16,7 @@ from nava3_bt.clock import WallClock
 from nava3_bt.drivers.base import Pose2D
 from nava3_bt.drivers.robot_profile import RobotProfile, load_profile
 from nava3_bt.errors import UserError
+from nava3_bt.mapping.map_directory import MapBundle
 from nava3_bt.mission_context import MissionContext, MissionSettings
 from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.models.object_knowledge import lookup
@@ -104,7 +105,10 @@ def robot_spec(profile: RobotProfile) -> RobotSpec:
 
 
 class SimMission:
-    def __init__(self, config: SimMissionConfig) -> None:
+    def __init__(
+        self, config: SimMissionConfig, prebuilt: tuple[World, MapBundle] | None = None
+    ) -> None:
+        """`prebuilt`: the world and its map, already loaded (a benchmark worker's cache)."""
         if not config.instruction.strip():
             raise UserError(
                 "the instruction is empty: say what you need, e.g. --instruction 'I want a cup of coffee'"
@@ -114,7 +118,7 @@ class SimMission:
                 f"unknown tree variant {config.variant!r}: use one of {', '.join(VARIANTS)}"
             )
         self.config = config
-        self.world: World = load_world(config.world)
+        self.world: World = prebuilt[0] if prebuilt else load_world(config.world)
         if config.goal is not None:
             try:
                 self.world.solid(config.goal)
@@ -123,7 +127,7 @@ class SimMission:
                     f"goal instance {config.goal!r} is not in world {self.world.name!r}"
                 ) from None
         self.profile = load_profile(config.robot)
-        self.map = build_map(self.world)
+        self.map = prebuilt[1] if prebuilt else build_map(self.world)
         planner = GridPlanner(
             self.map.grid, PlannerSettings(robot_radius=self.profile.footprint_radius)
         )

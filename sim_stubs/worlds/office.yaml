@@ -187,10 +187,11 @@ furniture:
   - {id: plant_library, category: plant, shape: cylinder, pose: [25.5, 7.0, 0], size: [0.45, 0.45, 1.2], color: green}
 
 objects:
-  # Meeting Room A, on the meeting table
-  - {id: cup_meeting_a, category: cup, shape: cylinder, pose: [2.6, 8.4, 0], z: 0.75, size: [0.08, 0.08, 0.1], color: white}
-  - {id: laptop_meeting_a, category: laptop, pose: [4.4, 8.5, 10], z: 0.75, size: [0.34, 0.24, 0.03], color: silver}
-  - {id: projector, category: projector, pose: [3.6, 9.1, 0], z: 0.75, size: [0.3, 0.25, 0.1], color: grey}
+  # Meeting Room A, on the meeting table near its corners (its chairs leave no room to
+  # reach the middle of the table)
+  - {id: cup_meeting_a, category: cup, shape: cylinder, pose: [5.3, 9.3, 0], z: 0.75, size: [0.08, 0.08, 0.1], color: white}
+  - {id: laptop_meeting_a, category: laptop, pose: [2.0, 8.15, 10], z: 0.75, size: [0.34, 0.24, 0.03], color: silver}
+  - {id: projector, category: projector, pose: [5.2, 8.1, 0], z: 0.75, size: [0.3, 0.25, 0.1], color: grey}
   # Meeting Room B, on the round table
   - {id: cup_meeting_b, category: cup, shape: cylinder, pose: [23.3, 2.0, 0], z: 0.74, size: [0.08, 0.08, 0.1], color: red}
   - {id: notebook_meeting_b, category: notebook, pose: [22.7, 2.4, 20], z: 0.74, size: [0.21, 0.3, 0.02], color: blue}

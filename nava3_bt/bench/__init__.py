@@ -1,0 +1,1 @@
+"""`nava3 bench`: the paper's evaluation protocol in simulation."""

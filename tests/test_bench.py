@@ -1,0 +1,205 @@
+"""`nava3 bench`: task files, a 3-task suite end to end, resume, determinism across workers."""
+
+from __future__ import annotations
+
+import json
+import textwrap
+from pathlib import Path
+
+import cv2
+import pytest
+
+from nava3_bt.bench.bench_run import BenchRun
+from nava3_bt.bench.executors import ProcessExecutor
+from nava3_bt.bench.protocol import TIMING_FIELDS, Method, sample_start, world_and_map
+from nava3_bt.bench.task_file import TaskFileError, load_suite
+from nava3_bt.cli import main
+
+MINI = """\
+name: mini
+world: office
+tasks:
+  - {id: coffee, scene: Tea Room, goal: coffee_machine, instruction: I want a cup of coffee}
+  - {id: water, goal: water_dispenser, instruction: "I'm thirsty"}
+  - {id: print, scene: Workstation, goal: printer, instruction: I need to print my slides}
+"""
+
+
+def _write(tmp_path: Path, text: str, name: str = "tasks.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def _rows(out: Path) -> list[dict]:
+    return [json.loads(line) for line in (out / "episodes.jsonl").read_text().splitlines()]
+
+
+def _without_timing(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in row.items() if k not in TIMING_FIELDS} for row in rows]
+
+
+@pytest.fixture(scope="module")
+def mini_run(tmp_path_factory) -> Path:
+    """The mini suite, 2 starts per task, on 2 worker processes."""
+    tmp = tmp_path_factory.mktemp("bench")
+    out = tmp / "out"
+    suite = load_suite(str(_write(tmp, MINI)))
+    BenchRun(out=out, suite=suite, methods=[Method()], episodes_per_task=2).run(
+        ProcessExecutor(workers=2)
+    )
+    return out
+
+
+def test_builtin_suites_check_out() -> None:
+    office = load_suite("office")
+    assert len(office.tasks) == 50
+    assert office.scenes == [
+        "Meeting Room A",
+        "Meeting Room B",
+        "Tea Room",
+        "Workstation",
+        "Balcony",
+    ]
+    assert all(sum(t.scene == s for t in office.tasks) == 10 for s in office.scenes)
+    ithor = load_suite("ithor")
+    assert len(ithor.tasks) >= 20 and len({t.world for t in ithor.tasks}) >= 4
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (("goal: printer", "goal: printr"), "goal 'printr' is not an instance of world 'office'"),
+        (
+            ("scene: Workstation", "scene: Balcony"),
+            "goal 'printer' is in 'Workstation', not 'Balcony'",
+        ),
+        (("id: water", "id: coffee"), "task id 'coffee' appears twice"),
+        (
+            ("instruction: I need to print my slides", "instruction: '  '"),
+            "expected non-empty text",
+        ),
+        (
+            (
+                "goal: printer, instruction: I need to print my slides",
+                "goal: printer, instruction: I want a cup of coffee",
+            ),
+            "has two goals",
+        ),
+        (("{id: water,", "{id: water, colour: red,"), "unknown key 'colour'"),
+        (("world: office", "world: offise"), "unknown world 'offise'"),
+    ],
+)
+def test_task_file_mistakes_are_named(tmp_path: Path, change, message) -> None:
+    path = _write(tmp_path, MINI.replace(*change))
+    with pytest.raises(TaskFileError, match=None) as error:
+        load_suite(str(path))
+    assert message in str(error.value) and str(path) in str(error.value)
+
+
+def test_jsonl_task_files_and_their_errors(tmp_path: Path, capsys) -> None:
+    good = _write(
+        tmp_path,
+        '{"id": "a", "instruction": "I want a cup of coffee", "goal": "coffee_machine"}\n',
+        "t.jsonl",
+    )
+    suite = load_suite(str(good), world="office")
+    assert suite.tasks[0].scene == "Tea Room"
+    bad = _write(tmp_path, '{"id": "a", "instruction": "coffee"\n', "bad.jsonl")
+    with pytest.raises(TaskFileError, match=r"bad.jsonl:1: not JSON"):
+        load_suite(str(bad), world="office")
+    assert main(["bench", "--tasks", str(bad), "--out", str(tmp_path / "o")]) == 2
+    assert "not JSON" in capsys.readouterr().err
+
+
+def test_start_poses_are_free_outside_the_goal_area_and_seeded() -> None:
+    world, _, planner = world_and_map("office")
+    tea = next(a for a in world.areas if a.label == "Tea Room")
+    starts = [sample_start(world, planner, "coffee_machine", seed) for seed in range(20)]
+    assert all(planner.is_traversable((p.x, p.y)) for p in starts)
+    assert not any(
+        tea.shape.contains(__import__("shapely").geometry.Point(p.x, p.y)) for p in starts
+    )
+    assert sample_start(world, planner, "coffee_machine", 3) == starts[3]
+
+
+def test_mini_suite_end_to_end(mini_run: Path) -> None:
+    rows = _rows(mini_run)
+    assert [r["task_id"] for r in rows] == ["coffee", "coffee", "water", "water", "print", "print"]
+    results = json.loads((mini_run / "results.json").read_text())
+    method = results["methods"]["full"]
+    # The tables are the episodes, recomputed here.
+    assert method["overall"]["sr"] == pytest.approx(sum(r["success"] for r in rows) / 6, abs=1e-4)
+    tea = [r for r in rows if r["scene"] == "Tea Room"]
+    ne = sum(r["navigation_error_m"] for r in tea) / len(tea)
+    assert method["scenes"]["Tea Room"]["ne_mean_m"] == pytest.approx(ne, abs=1e-3)
+    assert method["scenes"]["Tea Room"]["episodes"] == 4
+    for row in rows:
+        assert (row["spl"] > 0) == row["success"] and 0.0 <= row["spl"] <= 1.0
+        assert row["perception"].startswith("SIMULATED")
+    table = (mini_run / "results.md").read_text()
+    assert "| Method | Tea Room NE↓ | Tea Room SR↑ | Workstation NE↓ | Workstation SR↑ |" in table
+    assert "NavA3, paper Table 1 (real world)" in table and "SIMULATED" in table
+    image = cv2.imread(str(mini_run / "sr_per_scene.png"))
+    assert image is not None and image.shape[0] > 200 and image.std() > 5
+
+
+def test_a_rerun_resumes(mini_run: Path, capsys) -> None:
+    suite = load_suite(
+        str(Path(json.loads((mini_run / "results.json").read_text())["suite_source"]))
+    )
+    lines = (mini_run / "episodes.jsonl").read_text().splitlines()
+    (mini_run / "episodes.jsonl").write_text(
+        "\n".join(lines[:-1]) + "\n" + lines[-1][:20]
+    )  # cut short
+    results = BenchRun(out=mini_run, suite=suite, methods=[Method()], episodes_per_task=2).run(
+        ProcessExecutor(workers=1)
+    )
+    assert results["timing"]["episodes_run"] == 1
+    assert "resuming: 5 of 6 episodes" in capsys.readouterr().err
+    assert _without_timing(_rows(mini_run))[:5] == _without_timing(
+        [json.loads(x) for x in lines[:5]]
+    )
+    with pytest.raises(Exception, match="other episodes_per_task"):
+        BenchRun(out=mini_run, suite=suite, methods=[Method()], episodes_per_task=3).run(
+            ProcessExecutor(workers=1)
+        )
+
+
+def test_one_worker_gives_the_same_episodes_as_two(mini_run: Path, tmp_path: Path) -> None:
+    suite = load_suite(str(_write(tmp_path, MINI)))
+    out = tmp_path / "one"
+    BenchRun(out=out, suite=suite, methods=[Method()], episodes_per_task=2).run(
+        ProcessExecutor(workers=1)
+    )
+    assert _without_timing(_rows(out)) == _without_timing(_rows(mini_run))
+
+
+def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
+    assert (
+        main(["bench", "compare", str(mini_run), str(mini_run), "--out", str(tmp_path / "c")]) == 0
+    )
+    table = capsys.readouterr().out
+    assert table.count(f"full [{mini_run}]") == 2
+    assert (tmp_path / "c" / "sr_per_scene.png").exists()
+    assert main(["bench", "compare", str(tmp_path)]) == 2
+
+
+def test_ray_executor_on_a_local_ray(tmp_path: Path) -> None:
+    pytest.importorskip("ray", reason="the ray extra is not installed")
+    from nava3_bt.bench.executors import RayExecutor
+
+    suite = load_suite(str(_write(tmp_path, MINI)))
+    suite = type(suite)(name=suite.name, tasks=suite.tasks[:2], source=suite.source)
+    executor = RayExecutor(workers=2)
+    try:
+        BenchRun(out=tmp_path / "ray", suite=suite, methods=[Method()], episodes_per_task=1).run(
+            executor
+        )
+    finally:
+        executor.close()
+    process = tmp_path / "process"
+    BenchRun(out=process, suite=suite, methods=[Method()], episodes_per_task=1).run(
+        ProcessExecutor(workers=1)
+    )
+    assert _without_timing(_rows(tmp_path / "ray")) == _without_timing(_rows(process))
