@@ -38,9 +38,8 @@ def main() -> None:
     # Every fifth task: all five scenes, a mix of easy and hard.
     picked = suite.tasks[:: max(1, len(suite.tasks) // args.tasks)][: args.tasks]
     suite = type(suite)(name=suite.name, tasks=picked, source=suite.source)
-    print(
-        f"{len(os.sched_getaffinity(0))} CPU(s) usable; {len(picked)} tasks x {args.episodes_per_task}; SIMULATED perception"
-    )
+    cpus = len(os.sched_getaffinity(0))
+    print(f"{cpus} CPU(s); {len(picked)} tasks x {args.episodes_per_task}; SIMULATED perception")
     rates, outputs = {}, {}
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
@@ -53,7 +52,8 @@ def main() -> None:
             outputs[workers] = _rows(out)
             print(
                 f"--workers {workers}: {timing['episodes_run']} episodes in {timing['wall_s']:.1f} s,"
-                f" {timing['episodes_per_minute']:.1f} episodes/min, SR {100 * results['methods']['full']['overall']['sr']:.0f}%"
+                f" {timing['episodes_per_minute']:.1f} episodes/min,"
+                f" SR {100 * results['methods']['full']['overall']['sr']:.0f}%"
             )
     print(f"speed-up 1 -> 2 workers: {rates[2] / rates[1]:.2f}x")
     print(f"episodes identical across worker counts: {outputs[1] == outputs[2]}")
