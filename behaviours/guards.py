@@ -8,6 +8,8 @@ from nava3_bt.mission_context import MissionContext
 
 
 class EStopGuard(MissionLeaf):
+    """Fails, and stops the base, while the base reports its e-stop pressed."""
+
     def update(self) -> Status:
         if self.context.base.health().estop:
             self.context.base.stop()

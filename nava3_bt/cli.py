@@ -13,6 +13,8 @@ from nava3_bt.reason_command import add_reason_command
 from nava3_bt.robots_command import add_robots_command
 from nava3_bt.run_command import add_run_command
 from nava3_bt.sim_commands import add_sim_commands
+from nava3_bt.visualisation.replay_command import add_replay_command
+from nava3_bt.visualisation.tree_command import add_tree_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -30,6 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
     add_sim_commands(subparsers)
     add_robots_command(subparsers)
     add_bench_command(subparsers)
+    add_tree_command(subparsers)
+    add_replay_command(subparsers)
     return parser
 
 

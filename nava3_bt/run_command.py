@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import TextIO
@@ -128,6 +129,36 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--json", action="store_true", help="print one JSON object with the result last on stdout"
     )
+    run.add_argument(
+        "--view",
+        choices=("live", "log", "quiet"),
+        default=None,
+        help="live: the tree with statuses redrawn in place (default on a terminal); log: a line per"
+        " leaf step (default otherwise); quiet: the summary only",
+    )
+    run.add_argument(
+        "--record",
+        type=Path,
+        default=None,
+        metavar="FILE.jsonl",
+        help="record every tick that changed something (statuses, blackboard, model calls, pose) and"
+        " the camera frames; step through it with `nava3 replay FILE.jsonl`",
+    )
+    run.add_argument(
+        "--report",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="write DIR/index.html: a self-contained page with the summary, the map with the"
+        " trajectory, every scan with the pointed pixels, every model call and a timeline",
+    )
+    run.add_argument(
+        "--rerun",
+        type=Path,
+        default=None,
+        metavar="FILE.rrd",
+        help="also log poses, frames, points and the map to a rerun recording (extra .[rerun])",
+    )
     run.set_defaults(handler=run_command)
 
 
@@ -192,8 +223,24 @@ def run_command(args: argparse.Namespace) -> int:
         robot=args.robot,
     )
     mission = SimMission(config)
-    progress = None if args.json else ProgressView(mission.sim.clock)
-    if progress is not None:
+    view = args.view or ("quiet" if args.json else ("live" if sys.stdout.isatty() else "log"))
+    progress = ProgressView(mission.context.clock) if view == "log" else None
+    observers: list = []
+    if view == "live":
+        from nava3_bt.visualisation.live_view import LiveView
+
+        observers.append(
+            LiveView(
+                root=mission.root, context=mission.context, title=f"nava3 run: {args.instruction!r}"
+            )
+        )
+    recorder = _recorder(args, mission)
+    if recorder is not None:
+        observers.append(recorder)
+    rerun_log = _rerun_logger(args, mission)
+    if rerun_log is not None:
+        observers.append(rerun_log)
+    if view != "quiet":
         start: Pose2D = mission.start
         print(
             f"mission: {args.instruction!r} in {mission.world.name} from ({start.x:.2f}, {start.y:.2f}, "
@@ -209,7 +256,16 @@ def run_command(args: argparse.Namespace) -> int:
             print(
                 "note: SIMULATED perception (ground-truth instance masks); results are not real-robot results"
             )
-    report = mission.run(visitors=[progress] if progress else [])
+    report = mission.run(visitors=[progress] if progress else [], observers=observers)
+    if recorder is not None:
+        recorder.finish(report.as_dict())
+        if args.record:
+            print(f"recorded {len(recorder.lines)} lines to {args.record}", file=sys.stderr)
+    if rerun_log is not None:
+        rerun_log.finish()
+    if args.report is not None:
+        page = _write_report(args, mission, recorder, report)
+        print(f"report: {page}", file=sys.stderr)
     if args.json:
         print(json.dumps(report.as_dict()))
     else:
@@ -241,3 +297,55 @@ def _summary(report) -> None:
     if report.failure_reason:
         print(f"  reason: {report.failure_reason}")
     print(f"  {report.perception}")
+
+
+def _recorder(args: argparse.Namespace, mission):
+    if args.record is None and args.report is None:
+        return None
+    from nava3_bt.visualisation.run_recording import RunRecorder
+
+    path = args.record or args.report / "run.jsonl"
+    meta = {
+        "instruction": args.instruction,
+        "world": mission.world.name,
+        "robot": mission.profile.name,
+        "perception": "SIMULATED"
+        if mission.context.pointer.name == "sim-perception"
+        else mission.context.pointer.name,
+    }
+    return RunRecorder(path, root=mission.root, context=mission.context, meta=meta)
+
+
+def _rerun_logger(args: argparse.Namespace, mission):
+    if args.rerun is None:
+        return None
+    from nava3_bt.visualisation.rerun_log import RerunLogger
+
+    return RerunLogger(args.rerun, mission=mission)
+
+
+def _write_report(args: argparse.Namespace, mission, recorder, report) -> Path:
+    from nava3_bt.visualisation.run_recording import read_recording
+    from nava3_bt.visualisation.run_report import write_report
+
+    goal_id = report.target_instance
+    polygon = None
+    if goal_id:
+        try:
+            polygon = [list(p) for p in mission.world.solid(goal_id).footprint().exterior.coords]
+        except KeyError:
+            polygon = None
+    secrets = []
+    for section in mission.config.models.values():
+        if isinstance(section, dict):
+            secrets.append(str(section.get("api_key", "")))
+            secrets.append(os.environ.get(str(section.get("api_key_env", "")), ""))
+    return write_report(
+        args.report,
+        recording=read_recording(recorder.path),
+        report=report.as_dict(),
+        annotated=mission.map.annotated,
+        image_frame=mission.map.image_frame,
+        goal_polygon=polygon,
+        secrets=tuple(s for s in secrets if s),
+    )

@@ -13,6 +13,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import py_trees
@@ -22,6 +23,12 @@ from nava3_bt.drivers.base import Base
 from nava3_bt.workers import WorkerPool
 
 Status = py_trees.common.Status
+
+
+class TickObserver(Protocol):
+    """Sees the tree after every tick (live view, recorder); must not block."""
+
+    def on_tick(self, tick: int) -> None: ...
 
 
 @dataclass
@@ -54,6 +61,7 @@ class MissionRunner:
         workers: tuple[WorkerPool, ...] = (),
         compute: tuple[WorkerPool, ...] = (),
         visitors: list[py_trees.visitors.VisitorBase] | None = None,
+        observers: list[TickObserver] | None = None,
         max_ticks: int | None = None,
     ) -> None:
         if rate_hz <= 0:
@@ -71,6 +79,7 @@ class MissionRunner:
         self.workers = workers
         self.compute = compute
         self.max_ticks = max_ticks
+        self.observers = observers or []
         self._stop_requested = threading.Event()
 
     def request_stop(self) -> None:
@@ -90,6 +99,8 @@ class MissionRunner:
                 for worker in (*self.workers, *self.compute):
                     worker.end_tick()
                 outcome.ticks += 1
+                for observer in self.observers:
+                    observer.on_tick(outcome.ticks)
                 status = self.tree.root.status
                 if status in (Status.SUCCESS, Status.FAILURE):
                     outcome.status = "success" if status == Status.SUCCESS else "failure"

@@ -23,7 +23,7 @@ from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.registry import build_pointer, build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.planning import GridPlanner, PlannerSettings
-from nava3_bt.runner import MissionRunner, RunOutcome
+from nava3_bt.runner import MissionRunner, RunOutcome, TickObserver
 from nava3_bt.sim_stubs.mission_evaluation import evaluate
 from nava3_bt.sim_stubs.peer_robot import PeerRobot
 from nava3_bt.sim_stubs.sim_camera import DepthNoise
@@ -204,7 +204,11 @@ class SimMission:
                 return Pose2D(x, y, float(rng.uniform(-math.pi, math.pi)))
         raise UserError(f"no free start pose found in world {self.world.name!r}")
 
-    def run(self, visitors: list[py_trees.visitors.VisitorBase] | None = None) -> MissionReport:
+    def run(
+        self,
+        visitors: list[py_trees.visitors.VisitorBase] | None = None,
+        observers: list[TickObserver] | None = None,
+    ) -> MissionReport:
         lock_step = self.peer_robot is None
         runner = MissionRunner(
             root=self.root,
@@ -215,6 +219,7 @@ class SimMission:
             workers=(self.models,),
             compute=(self.compute,),
             visitors=visitors or [],
+            observers=observers or [],
         )
         try:
             outcome = runner.run()

@@ -27,6 +27,7 @@ class CallRecord:
     seconds: float = 0.0
     prompt_tokens: int = 0  # for models that count them (an OpenAI endpoint's usage)
     completion_tokens: int = 0
+    finished: bool = False  # the call has returned or raised (a recorder waits for this)
 
 
 @dataclass
@@ -98,6 +99,7 @@ class WorkerPool:
                 raise
             finally:
                 record.seconds = time.monotonic() - start
+                record.finished = True
 
         future = self._pool.submit(run)
         call = WorkerCall(

@@ -1,0 +1,139 @@
+"""`nava3 replay run.jsonl`: step through a recorded run in the terminal."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+from nava3_bt.errors import UserError
+from nava3_bt.visualisation.run_recording import Recording, read_recording
+
+MARKS = {"SUCCESS": "+", "FAILURE": "x", "RUNNING": "*", "INVALID": " "}
+HELP = (
+    "n/Enter next, p previous, m next model call, f next failure, j N jump to line N, e end, q quit"
+)
+
+
+def add_replay_command(subparsers: argparse._SubParsersAction) -> None:
+    replay = subparsers.add_parser(
+        "replay",
+        help="step through a run recorded with `nava3 run --record`",
+        description="Show a recorded run one tick at a time: the tree with each node's status on"
+        f" that tick, the key blackboard values, the pose and the model calls made. Keys: {HELP}."
+        " Commands are read from the terminal, or from --keys.",
+    )
+    replay.add_argument("recording", type=Path, metavar="RUN.jsonl")
+    replay.add_argument(
+        "--keys", default=None, metavar="KEYS", help='commands to run, e.g. "m m f q" (no prompt)'
+    )
+    replay.set_defaults(handler=replay_command)
+
+
+def tree_lines(recording: Recording, state: dict[str, Any]) -> list[str]:
+    lines = []
+    for node in recording.header["tree"]:
+        status = state["statuses"].get(node["name"], "INVALID")
+        message = state["messages"].get(node["name"], "") if status != "INVALID" else ""
+        kind = "" if node["kind"] == "leaf" else f" [{node['type']}]"
+        lines.append(
+            f"{'    ' * node['depth']}{MARKS.get(status, '?')} {node['name']}{kind}"
+            + (f" -- {message}" if message else "")
+        )
+    return lines
+
+
+def blackboard_lines(state: dict[str, Any]) -> list[str]:
+    board = state["blackboard"]
+    goal, region = board.get("goal"), board.get("region")
+    detection, target = board.get("detection"), board.get("target_position")
+    pose = state.get("pose")
+    return [
+        f"target    {goal['target_object']!r} (query {goal['query']!r})" if goal else "target    -",
+        f"region    {region['label']}" if region else "region    -",
+        f"waypoint  {board.get('waypoint') or '-'}",
+        f"points    {detection['points'][:4]} in view {detection['view_index'] + 1}"
+        if detection
+        else "points    -",
+        f"target at {target}" if target else "target at -",
+        f"pose      ({pose[0]:.2f}, {pose[1]:.2f}, {math.degrees(pose[2]):.0f} deg)"
+        if pose
+        else "pose      -",
+    ]
+
+
+def show(recording: Recording, index: int, out=sys.stdout) -> None:
+    tick = recording.ticks[index]
+    state = recording.state_at(index)
+    print(
+        f"--- line {index + 1}/{len(recording.ticks)}: tick {tick['tick']} at {tick['time']:.2f} s ---",
+        file=out,
+    )
+    print("\n".join(tree_lines(recording, state)), file=out)
+    print("\n".join(blackboard_lines(state)), file=out)
+    for call in tick.get("model_calls", []):
+        print(f"model call {call['model']}.{call['method']} ({call['seconds']:.2f} s)", file=out)
+        print(f"  prompt: {str(call['prompt'])[:400]}", file=out)
+        print(f"  reply:  {str(call['reply'])[:400]}", file=out)
+        if call.get("error"):
+            print(f"  error:  {call['error']}", file=out)
+
+
+def _next(indices: list[int], current: int) -> int | None:
+    return next((i for i in indices if i > current), None)
+
+
+def replay_command(args: argparse.Namespace) -> int:
+    recording = read_recording(args.recording)
+    if not recording.ticks:
+        raise UserError(f"{args.recording}: the recording has no ticks")
+    scripted = args.keys is not None
+    commands = iter(args.keys.split()) if scripted else None
+    index = 0
+    show(recording, index)
+    while True:
+        if scripted:
+            command = next(commands, "q")
+        else:
+            try:
+                command = input(f"[{HELP}] > ").strip() or "n"
+            except EOFError:
+                command = "q"
+        target: int | None = index
+        if command == "q":
+            break
+        if command == "n":
+            target = min(index + 1, len(recording.ticks) - 1)
+        elif command == "p":
+            target = max(index - 1, 0)
+        elif command == "e":
+            target = len(recording.ticks) - 1
+        elif command == "m":
+            target = _next(recording.model_call_lines(), index)
+        elif command == "f":
+            target = _next(recording.failure_lines(), index)
+        elif command.startswith("j"):
+            number = command[1:] or (next(commands, "") if scripted else input("line: "))
+            try:
+                target = min(max(int(number) - 1, 0), len(recording.ticks) - 1)
+            except ValueError:
+                print(f"not a line number: {number!r}")
+                continue
+        else:
+            print(f"unknown command {command!r}: {HELP}")
+            continue
+        if target is None:
+            print(
+                {"m": "no model call after this line", "f": "no failure after this line"}[command]
+            )
+            continue
+        index = target
+        show(recording, index)
+    if recording.end:
+        report = recording.end["report"]
+        print(
+            f"end: {'SUCCESS' if report.get('success') else 'FAILURE'} {report.get('failure_reason', '')}".rstrip()
+        )
+    return 0

@@ -1,0 +1,66 @@
+"""`nava3 run --rerun FILE.rrd`: poses, camera frames, pointed pixels and the map as a rerun
+recording (rerun-sdk, extra `.[rerun]`), for people who debug in rerun's viewer."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import py_trees
+
+from nava3_bt.blackboard import NAMESPACE
+from nava3_bt.errors import UserError
+
+
+class RerunLogger:
+    def __init__(self, path: Path, *, mission) -> None:
+        try:
+            import rerun as rr
+        except ImportError:
+            raise UserError("--rerun needs rerun-sdk: pip install .[rerun]") from None
+        self.rr = rr
+        self.path = path
+        self.context = mission.context
+        self._stream = rr.RecordingStream("nava3_run")
+        self._stream.save(str(path))
+        self._trajectory: list[list[float]] = []
+        self._last_scan = None
+        self._last_detection = None
+        frame = mission.map.image_frame
+        self._stream.log("map/annotated", rr.Image(mission.map.annotated), static=True)
+        self._map_frame = frame
+
+    def on_tick(self, tick: int) -> None:
+        rr, stream = self.rr, self._stream
+        stream.set_time("mission_time", duration=self.context.clock.now())
+        pose = self.context.base.pose()
+        if (
+            not self._trajectory
+            or np.hypot(*(np.subtract(self._trajectory[-1][:2], (pose.x, pose.y)))) > 0.05
+        ):
+            self._trajectory.append([pose.x, pose.y, 0.0])
+            stream.log("world/robot", rr.Points3D([[pose.x, pose.y, 0.0]], radii=0.15))
+            stream.log("world/trajectory", rr.LineStrips3D([self._trajectory]))
+        storage = py_trees.blackboard.Blackboard.storage
+        scan = storage.get(f"{NAMESPACE}/scan")
+        if scan is not None and scan is not self._last_scan:
+            self._last_scan = scan
+            for index, view in enumerate(scan):
+                stream.log(f"camera/view_{index}", rr.Image(view.frame.rgb))
+                stream.log(
+                    f"camera/view_{index}/depth",
+                    rr.DepthImage(np.nan_to_num(view.frame.depth), meter=1.0),
+                )
+        detection = storage.get(f"{NAMESPACE}/detection")
+        if detection is not None and detection is not self._last_detection:
+            self._last_detection = detection
+            stream.log(
+                f"camera/view_{detection.view_index}/points",
+                rr.Points2D(list(detection.points), radii=5.0),
+            )
+        target = storage.get(f"{NAMESPACE}/target_position")
+        if target is not None:
+            stream.log("world/target", rr.Points3D([[target[0], target[1], 0.0]], radii=0.2))
+
+    def finish(self) -> None:
+        self._stream.flush()
