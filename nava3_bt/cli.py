@@ -8,6 +8,7 @@ import sys
 from nava3_bt import __version__
 from nava3_bt.bench.bench_command import add_bench_command
 from nava3_bt.errors import UserError
+from nava3_bt.mapping.map_command import add_map_commands
 from nava3_bt.point_command import add_point_command
 from nava3_bt.reason_command import add_reason_command
 from nava3_bt.robots_command import add_robots_command
@@ -34,6 +35,7 @@ def build_parser() -> argparse.ArgumentParser:
     add_bench_command(subparsers)
     add_tree_command(subparsers)
     add_replay_command(subparsers)
+    add_map_commands(subparsers)
     return parser
 
 

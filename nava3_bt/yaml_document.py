@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from shapely.geometry import Polygon
 
 from nava3_bt.errors import UserError
 
@@ -152,6 +153,28 @@ def items(value: Any, path: str) -> list[Any]:
     if not isinstance(value, list):
         raise DocumentProblem(path, f"expected a list, got {kind(value)}")
     return value
+
+
+def polygon(value: Any, path: str) -> tuple[tuple[float, float], ...]:
+    """A polygon as [[x, y], ...] (3+ points) or a rectangle as {min: [x, y], max: [x, y]}."""
+    if isinstance(value, dict):
+        rect = Section(value, path)
+        x0, y0 = rect.get("min", numbers(2))
+        x1, y1 = rect.get("max", numbers(2))
+        rect.done()
+        if x1 <= x0 or y1 <= y0:
+            raise DocumentProblem(path, "rectangle max must be greater than min on both axes")
+        points: tuple[tuple[float, float], ...] = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
+    elif isinstance(value, list) and len(value) >= 3:
+        points = tuple(numbers(2)(p, f"{path}[{i}]") for i, p in enumerate(value))  # type: ignore[misc]
+    else:
+        raise DocumentProblem(
+            path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}"
+        )
+    shape = Polygon(points)
+    if not shape.is_valid or shape.area <= 0.0:
+        raise DocumentProblem(path, "polygon is degenerate or crosses itself")
+    return points
 
 
 def read_document(path: Path, what: str, error: type[UserError]) -> tuple[Any, Lines]:

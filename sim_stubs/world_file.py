@@ -21,7 +21,6 @@ from nava3_bt.sim_stubs.world import (
     Box,
     Color,
     Opening,
-    Point2,
     Region,
     Solid,
     SpawnArea,
@@ -36,6 +35,7 @@ from nava3_bt.yaml_document import items as _list
 from nava3_bt.yaml_document import located_problems, read_document
 from nava3_bt.yaml_document import non_negative as _non_negative
 from nava3_bt.yaml_document import numbers as _numbers
+from nava3_bt.yaml_document import polygon as _polygon
 from nava3_bt.yaml_document import positive as _positive
 from nava3_bt.yaml_document import text as _text
 
@@ -65,28 +65,6 @@ NAMED_COLORS: dict[str, str] = {
 SHAPES = ("box", "cylinder", "mesh")
 BUILTIN_PACKAGE = "nava3_bt.sim_stubs"
 BUILTIN_DIR = "worlds"
-
-
-def _polygon(value: Any, path: str) -> tuple[Point2, ...]:
-    """A polygon as [[x, y], ...] (3+ points) or a rectangle as {min: [x, y], max: [x, y]}."""
-    if isinstance(value, dict):
-        rect = _Section(value, path)
-        x0, y0 = rect.get("min", _numbers(2))
-        x1, y1 = rect.get("max", _numbers(2))
-        rect.done()
-        if x1 <= x0 or y1 <= y0:
-            raise WorldProblem(path, "rectangle max must be greater than min on both axes")
-        points: tuple[Point2, ...] = ((x0, y0), (x1, y0), (x1, y1), (x0, y1))
-    elif isinstance(value, list) and len(value) >= 3:
-        points = tuple(_numbers(2)(p, f"{path}[{i}]") for i, p in enumerate(value))  # type: ignore[misc]
-    else:
-        raise WorldProblem(
-            path, f"expected a polygon [[x, y], ...] of 3+ points or {{min, max}}, got {value!r}"
-        )
-    shape = Polygon(points)
-    if not shape.is_valid or shape.area <= 0.0:
-        raise WorldProblem(path, "polygon is degenerate or crosses itself")
-    return points
 
 
 def _color(value: Any, path: str) -> Color:
