@@ -15,23 +15,35 @@ from nava3_bt.sim_stubs.world import Box, World
 UNIT_FACTORS = {"m": 1.0, "cm": 100.0, "mm": 1000.0}
 
 
-def world_meshes(world: World) -> list[tuple[o3d.geometry.TriangleMesh, tuple[float, float, float]]]:
+def world_meshes(
+    world: World,
+) -> list[tuple[o3d.geometry.TriangleMesh, tuple[float, float, float]]]:
     """(mesh, colour) for the floor and ceiling over the building's footprint, walls, solids."""
     x0, y0, x1, y1 = world.footprint.bounds
     top = max([world.wall_height] + [w.height for w in world.walls])
     meshes = [
-        (box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, -0.02, (x1 - x0, y1 - y0, 0.02))), (0.55, 0.52, 0.48)),
-        (box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, top, (x1 - x0, y1 - y0, 0.02))), (0.92, 0.92, 0.90)),
+        (
+            box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, -0.02, (x1 - x0, y1 - y0, 0.02))),
+            (0.55, 0.52, 0.48),
+        ),
+        (
+            box_mesh(Box((x0 + x1) / 2, (y0 + y1) / 2, 0.0, top, (x1 - x0, y1 - y0, 0.02))),
+            (0.92, 0.92, 0.90),
+        ),
     ]
     for wall in world.walls:
         for kind, piece in wall.pieces():
-            meshes.append((box_mesh(piece), (0.85, 0.83, 0.80) if kind == "wall" else (0.6, 0.75, 0.9)))
+            meshes.append(
+                (box_mesh(piece), (0.85, 0.83, 0.80) if kind == "wall" else (0.6, 0.75, 0.9))
+            )
     for solid in world.solids:
         meshes.append((solid_mesh(solid), solid.color))
     return meshes
 
 
-def _sample_surface(mesh: o3d.geometry.TriangleMesh, count: int, rng: np.random.Generator) -> np.ndarray:
+def _sample_surface(
+    mesh: o3d.geometry.TriangleMesh, count: int, rng: np.random.Generator
+) -> np.ndarray:
     """Uniform samples on a mesh's surface, seeded (open3d's sampler takes no seed)."""
     vertices, triangles = np.asarray(mesh.vertices), np.asarray(mesh.triangles)
     a, b, c = (vertices[triangles[:, i]] for i in range(3))
@@ -67,6 +79,12 @@ def sample_world_scan(
     flat = (np.abs(xyz[:, 2]) < 0.03) | (xyz[:, 2] > world.wall_height - 0.03)
     keep = ~flat | shapely.contains_xy(world.footprint.buffer(0.05), xyz[:, 0], xyz[:, 1])
     xyz, rgb = xyz[keep], rgb[keep]
+    # Nor the floor under furniture standing on it (the sim's furniture is solid blocks).
+    standing = [s.footprint() for s in world.solids if s.box.z < 0.01]
+    if standing:
+        under = shapely.contains_xy(shapely.union_all(standing), xyz[:, 0], xyz[:, 1])
+        hidden = under & (np.abs(xyz[:, 2]) < 0.03)
+        xyz, rgb = xyz[~hidden], rgb[~hidden]
     xyz += rng.normal(0.0, noise, xyz.shape)
     strays = int(outliers * len(xyz))
     if strays:

@@ -212,7 +212,9 @@ def occupancy_from_points(
     floor_seen = ndimage.maximum_filter(floor, size=3)
     overhead = count((z > high) & (z < ceiling)) >= settings.min_points_per_cell
     occupied = blocking | (overhead & ~floor)
-    occupied = ndimage.binary_closing(occupied, structure=np.ones((3, 3)), border_value=0) | occupied
+    occupied = (
+        ndimage.binary_closing(occupied, structure=np.ones((3, 3)), border_value=0) | occupied
+    )
     data = np.full(shape, UNKNOWN, dtype=np.int8)
     data[floor_seen] = FREE
     data[occupied] = OCCUPIED
@@ -276,13 +278,18 @@ def scan_to_bundle(
         f"floor (tilt {report.floor_normal_deg:.1f} deg, {report.floor_inliers:,} inliers)", began
     )
     # The grid's origin on a round multiple of its cell size: maps of one building line up.
-    x0, y0 = np.floor((points[:, :2].min(axis=0) - settings.margin) / settings.resolution) * settings.resolution
+    x0, y0 = (
+        np.floor((points[:, :2].min(axis=0) - settings.margin) / settings.resolution)
+        * settings.resolution
+    )
     x1, y1 = points[:, :2].max(axis=0) + settings.margin
     frame = GridFrame.covering((float(x0), float(y0), float(x1), float(y1)), settings.resolution)
     ceiling = float(np.percentile(points[:, 2], 99.0)) - 0.25
     grid = occupancy_from_points(points, frame, settings, ceiling)
     began = step("occupancy grid", began)
-    image_frame = GridFrame.covering((float(x0), float(y0), float(x1), float(y1)), settings.image_resolution)
+    image_frame = GridFrame.covering(
+        (float(x0), float(y0), float(x1), float(y1)), settings.image_resolution
+    )
     topdown = topdown_image(points, colours, image_frame, ceiling)
     annotated = annotate_global_view(topdown, image_frame, regions) if regions else topdown.copy()
     step("top-down and annotated views", began)
