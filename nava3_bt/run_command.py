@@ -37,6 +37,14 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         help="built-in world (default office), ithor:FloorPlanN, or a world .yaml file",
     )
     run.add_argument(
+        "--map",
+        type=Path,
+        default=None,
+        metavar="MAPDIR",
+        help="run on a real robot in the building of this MAPDIR (nava3 map build), with --robot's"
+        " drivers and --models' backends, instead of in a simulated world",
+    )
+    run.add_argument(
         "--instruction",
         required=True,
         metavar="TEXT",
@@ -195,6 +203,9 @@ class ProgressView(py_trees.visitors.VisitorBase):
 
 def run_command(args: argparse.Namespace) -> int:
     from nava3_bt.sim_mission import SimMission, SimMissionConfig
+
+    if args.map is not None:
+        return _robot_run(args)
     from nava3_bt.sim_stubs.sim_pointer import SimPointer
 
     if args.model_latency < 0 or not math.isfinite(args.model_latency):
@@ -349,3 +360,41 @@ def _write_report(args: argparse.Namespace, mission, recorder, report) -> Path:
         goal_polygon=polygon,
         secrets=tuple(s for s in secrets if s),
     )
+
+
+def _robot_run(args: argparse.Namespace) -> int:
+    from nava3_bt.robot_mission import RobotMission, RobotMissionConfig
+
+    settings = MissionSettings(
+        views_per_scan=args.views,
+        waypoints_per_region=args.waypoints_per_region,
+        mission_timeout=args.timeout,
+    )
+    mission = RobotMission(
+        RobotMissionConfig(
+            map_dir=args.map,
+            robot=args.robot,
+            instruction=args.instruction,
+            variant=args.variant,
+            reasoner=args.reasoner,
+            pointer=args.pointer,
+            models=load_models_file(args.models),
+            rate_hz=args.rate,
+            settings=settings,
+        )
+    )
+    observers: list = []
+    if (args.view or ("live" if sys.stdout.isatty() else "log")) == "live" and not args.json:
+        from nava3_bt.visualisation.live_view import LiveView
+
+        observers.append(
+            LiveView(
+                root=mission.root,
+                context=mission.context,
+                title=f"{mission.profile.name}: {args.instruction!r}",
+            )
+        )
+    print(f"mission on {mission.profile.name} in {args.map}: {args.instruction!r}", file=sys.stderr)
+    result = mission.run(observers=observers)
+    print(json.dumps(result) if args.json else "\n".join(f"  {k}: {v}" for k, v in result.items()))
+    return 0 if result["outcome"] == "success" else 1

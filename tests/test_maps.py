@@ -110,7 +110,7 @@ def test_map_build_writes_a_mapdir_with_regions(scan_file: Path, tmp_path: Path,
     regions.write_text(REGIONS)
     out = tmp_path / "map"
     assert main(["map", "build", str(scan_file), "--regions", str(regions), "--out", str(out)]) == 0
-    grid, meta = read_map_directory(out)
+    _grid, meta = read_map_directory(out)
     assert meta["nava3"]["up_axis"] == "y" and meta["nava3"]["units"] == "mm"
     assert meta["nava3"]["source"] == str(scan_file)
     labels = [r["label"] for r in yaml.safe_load((out / "regions.yaml").read_text())["rooms"]]

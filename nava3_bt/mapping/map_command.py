@@ -163,7 +163,7 @@ def map_build(args: argparse.Namespace) -> int:
 
 
 def map_show(args: argparse.Namespace) -> int:
-    grid, meta = read_map_directory(args.mapdir)
+    _grid, meta = read_map_directory(args.mapdir)
     ours = meta.get("nava3", {})
     image = cv2.imread(str(args.mapdir / ours.get("annotated", "annotated.png")))
     if image is None:
