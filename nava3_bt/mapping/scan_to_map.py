@@ -66,7 +66,7 @@ def load_scan(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if suffix not in SCAN_SUFFIXES:
         raise MapError(f"{path}: unknown scan format {suffix!r}: use {', '.join(SCAN_SUFFIXES)}")
     points = colours = None
-    if suffix in MESH_SUFFIXES or suffix == ".ply":
+    if suffix in MESH_SUFFIXES or (suffix == ".ply" and _ply_has_faces(path)):
         mesh = o3d.io.read_triangle_mesh(str(path))
         if len(mesh.triangles) > 0:
             # A mesh: sample its surfaces evenly (its vertices alone cluster at detail).
@@ -87,6 +87,17 @@ def load_scan(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if len(points) < 100:
         raise MapError(f"{path}: only {len(points)} points: not a scan of a building")
     return points, colours
+
+
+def _ply_has_faces(path: Path) -> bool:
+    """Whether a .ply declares faces (a mesh), from its header: reading it twice costs."""
+    with path.open("rb") as file:
+        header = file.read(4096).split(b"end_header")[0]
+    for line in header.splitlines():
+        words = line.split()
+        if len(words) == 3 and words[:2] == [b"element", b"face"]:
+            return words[2] != b"0"
+    return False
 
 
 def detect_up_axis(points: np.ndarray) -> str:
