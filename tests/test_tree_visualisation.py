@@ -68,7 +68,7 @@ def test_dot_parses_back_to_the_same_tree(tmp_path: Path) -> None:
     nodes = {
         n.get_name(): n.get_label().strip('"').split("\\n")[0]
         for n in graph.get_nodes()
-        if n.get_name().startswith("n")
+        if re.fullmatch(r"n\d+", n.get_name())
     }
     assert sorted(nodes.values()) == sorted(i.node.name for i in infos)
     edges = {(nodes[e.get_source()], nodes[e.get_destination()]) for e in graph.get_edges()}
@@ -149,7 +149,7 @@ def test_recording_round_trip(recorded) -> None:
 
 def test_replay_steps_to_model_calls_and_failures(recorded, capsys) -> None:
     out, _, _ = recorded
-    assert main(["replay", str(out / "run.jsonl"), "--keys", "m m f e q"]) == 0
+    assert main(["replay", str(out / "run.jsonl"), "--keys", "f m e q"]) == 0
     text = capsys.readouterr().out
     assert "model call offline.infer_goal" in text and "model call sim-perception.point" in text
     assert "x UsePlannedPoint" in text  # the first failure: no planned point yet

@@ -64,7 +64,8 @@ def blackboard_lines(state: dict[str, Any]) -> list[str]:
     ]
 
 
-def show(recording: Recording, index: int, out=sys.stdout) -> None:
+def show(recording: Recording, index: int, out=None) -> None:
+    out = out or sys.stdout
     tick = recording.ticks[index]
     state = recording.state_at(index)
     print(
