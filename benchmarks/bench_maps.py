@@ -27,12 +27,16 @@ from nava3_bt.sim_stubs.world_map import build_map
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--points", type=int, default=2_000_000)
     args = parser.parse_args()
     world = load_world("office")
     xyz, rgb = sample_world_scan(world, points=args.points, seed=1, up="y", units="mm")
-    print(f"{len(os.sched_getaffinity(0))} CPU(s); synthetic scan of {len(xyz):,} points (y-up, mm)")
+    print(
+        f"{len(os.sched_getaffinity(0))} CPU(s); synthetic scan of {len(xyz):,} points (y-up, mm)"
+    )
     with tempfile.TemporaryDirectory() as tmp:
         scan = Path(tmp) / "office.ply"
         write_scan(scan, xyz, rgb)
@@ -55,10 +59,12 @@ def main() -> None:
     scanned[inside] = g.data[rows[inside], cols[inside]]
     a, b = reference.data == OCCUPIED, scanned == OCCUPIED
     ring = np.ones((3, 3), bool)
-    tolerant = ((a & ndimage.binary_dilation(b, ring)).sum() + (b & ndimage.binary_dilation(a, ring)).sum()) / (
-        a.sum() + b.sum()
+    tolerant = (
+        (a & ndimage.binary_dilation(b, ring)).sum() + (b & ndimage.binary_dilation(a, ring)).sum()
+    ) / (a.sum() + b.sum())
+    print(
+        f"occupied cells: IoU {(a & b).sum() / (a | b).sum():.3f}; within one cell {tolerant:.3f}"
     )
-    print(f"occupied cells: IoU {(a & b).sum() / (a | b).sum():.3f}; within one cell {tolerant:.3f}")
 
 
 if __name__ == "__main__":

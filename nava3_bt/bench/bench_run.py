@@ -85,7 +85,8 @@ class BenchRun:
                 rows[row["key"]] = row
         return rows
 
-    def run(self, executor: EpisodeExecutor, progress: TextIO = sys.stderr) -> dict[str, Any]:
+    def run(self, executor: EpisodeExecutor, progress: TextIO | None = None) -> dict[str, Any]:
+        progress = progress or sys.stderr  # at call time: the caller may have redirected it
         self._check_out_dir()
         specs = self.specs()
         done = self.done_rows()
