@@ -27,6 +27,23 @@ from nava3_bt.visualisation.tree_export import btcpp_tag
 TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short coffee mission
 
 
+def _short_run(*extra: str) -> int:
+    """`nava3 run` of the short coffee mission, quiet, with `extra` options."""
+    start = f"{TEA_ROOM_DOOR.x},{TEA_ROOM_DOOR.y},90"
+    return main(
+        [
+            "run",
+            "--instruction",
+            "I want a cup of coffee",
+            "--start",
+            start,
+            "--view",
+            "quiet",
+            *extra,
+        ]
+    )
+
+
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory) -> tuple[Path, SimMission, dict]:
     """One short mission, recorded; the report written through the CLI path's pieces."""
@@ -178,22 +195,7 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path: Path) -> N
     browser = shutil.which("chromium") or shutil.which("chromium-browser")
     assert browser, "chromium is part of the set-up (scripts/setup.sh)"
     out = tmp_path / "report"
-    assert (
-        main(
-            [
-                "run",
-                "--instruction",
-                "I want a cup of coffee",
-                "--start",
-                f"{TEA_ROOM_DOOR.x},{TEA_ROOM_DOOR.y},90",
-                "--view",
-                "quiet",
-                "--report",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert _short_run("--report", str(out)) == 0
     page = out / "index.html"
     text = page.read_text()
     images = len(re.findall(r"<img ", text))
@@ -224,3 +226,11 @@ def test_report_loads_in_headless_chromium_with_every_image(tmp_path: Path) -> N
     ]
     assert console == [], console
     assert json.loads((out / "run.jsonl").read_text().splitlines()[0])["type"] == "header"
+
+
+def test_rerun_recording_of_a_run(tmp_path: Path) -> None:
+    pytest.importorskip("rerun", reason="the rerun extra is not installed")
+    path = tmp_path / "run.rrd"
+    assert _short_run("--rerun", str(path)) == 0
+    data = path.read_bytes()
+    assert data[:4] == b"RRF2" and len(data) > 100_000  # rerun's file magic; frames inside

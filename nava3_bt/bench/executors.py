@@ -10,6 +10,8 @@ from __future__ import annotations
 import abc
 import multiprocessing
 import os
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from typing import Any
@@ -18,12 +20,27 @@ from nava3_bt.bench.protocol import EpisodeSpec, run_episode
 from nava3_bt.errors import UserError
 
 
-def _worker_setup() -> None:
+def _worker_setup(watch_parent: bool = False) -> None:
     # One episode per process at a time: torch's own threads would fight the other workers.
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     import torch
 
     torch.set_num_threads(1)
+    if watch_parent:
+        # A killed `nava3 bench` (SIGKILL, or SIGTERM to it alone) must not leave workers
+        # running episodes for nobody: exit when the parent process is gone.
+        parent = os.getppid()
+
+        def watch() -> None:
+            while os.getppid() == parent:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
+def _pool_worker_setup() -> None:
+    _worker_setup(watch_parent=True)
 
 
 class EpisodeExecutor(abc.ABC):
@@ -55,7 +72,7 @@ class ProcessExecutor(EpisodeExecutor):
             return
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(
-            self.workers, mp_context=context, initializer=_worker_setup
+            self.workers, mp_context=context, initializer=_pool_worker_setup
         ) as pool:
             # Keep a bounded queue so an interrupt does not leave hundreds of episodes queued.
             pending: set[Future] = set()
