@@ -4,6 +4,7 @@ the world's own grid, ROS maps, region files, bad input, the odometry-to-map tra
 from __future__ import annotations
 
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -263,6 +264,7 @@ def test_odometry_is_placed_in_the_map_by_the_profile_origin() -> None:
             hold(1.0, lambda: driver.set_velocity(0.4, 0.0))
             driver.stop()
             assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
+            time.sleep(0.1)  # the last odometry frames
             time_travelled = rig.base.true_pose().x - 10.0  # the sim base drove along its +x
             pose = driver.pose()
             # Odometry +x is the map's +y here.

@@ -22,6 +22,7 @@ from nava3_bt.mapping.map_directory import MapBundle
 SCAN_SUFFIXES = (".ply", ".pcd", ".obj", ".glb", ".gltf", ".xyz", ".pts")
 MESH_SUFFIXES = (".obj", ".glb", ".gltf")
 UNIT_SCALES = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+CLOSING_CELLS = 7  # fine cells (of resolution / 3): gaps up to ~10 cm in a surface close
 
 
 @dataclass(frozen=True)
@@ -140,6 +141,7 @@ def level_floor(points: np.ndarray, report: ScanReport, threshold: float = 0.02)
     if len(low) < 50:
         raise MapError("no floor plane found: too few points near the bottom of the scan")
     cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(low))
+    o3d.utility.random.seed(0)  # RANSAC draws at random: the same scan gives the same map
     # A plane through the lowest points; a tilted or non-planar bottom is no floor.
     plane, inliers = cloud.segment_plane(
         distance_threshold=threshold, ransac_n=3, num_iterations=400
@@ -151,7 +153,11 @@ def level_floor(points: np.ndarray, report: ScanReport, threshold: float = 0.02)
     tilt = math.degrees(math.acos(min(1.0, abs(normal[2]))))
     report.floor_normal_deg = round(tilt, 2)
     report.floor_inliers = len(inliers)
-    if tilt > 10.0 or len(inliers) < max(200, 0.05 * len(low)):
+    # A floor is most of the bottom of a room and spans much of its extent; the bottom cap
+    # of a round object, or a shelf board, is neither.
+    spread = np.ptp(low[inliers][:, :2], axis=0).prod() if len(inliers) else 0.0
+    extent = np.ptp(points[:, :2], axis=0).prod()
+    if tilt > 10.0 or len(inliers) < max(200, 0.2 * len(low)) or spread < 0.1 * extent:
         raise MapError(
             f"no floor plane found (best plane near the bottom: {len(inliers)} points, tilted"
             f" {tilt:.0f} deg); is this a scan of a room?"
@@ -202,33 +208,45 @@ def _cells(points: np.ndarray, frame: GridFrame) -> tuple[np.ndarray, np.ndarray
 
 
 def occupancy_from_points(
-    points: np.ndarray, frame: GridFrame, settings: ScanSettings, ceiling: float
+    points: np.ndarray, frame: GridFrame, settings: ScanSettings, ceiling: float, sub: int = 3
 ) -> OccupancyGrid:
     """Occupied where points lie in the height band, or where a surface between the band and
     the ceiling hides the floor (the top of a cabinet or of a wall); free where the floor
-    was seen and nothing blocks; unknown elsewhere."""
-    flat, inside = _cells(points, frame)
+    was seen and nothing blocks; unknown elsewhere.
+
+    Obstacles are found on a grid `sub` times finer and a cell is occupied when its centre
+    is, as in a ray-cast grid: binning straight into 5 cm cells would mark every cell a wall
+    face touches and make each obstacle about a cell wider than it is.
+    """
+    fine = GridFrame(
+        frame.origin_x,
+        frame.origin_y,
+        frame.resolution / sub,
+        frame.width * sub,
+        frame.height * sub,
+    )
+    flat, inside = _cells(points, fine)
     flat, z = flat[inside], points[inside, 2]
     low, high = settings.band
-    shape = (frame.height, frame.width)
-    size = frame.width * frame.height
+    shape = (fine.height, fine.width)
+    size = fine.width * fine.height
 
     def count(mask: np.ndarray) -> np.ndarray:
         return np.bincount(flat[mask], minlength=size).reshape(shape)
 
-    blocking = count((z >= low) & (z <= high)) >= settings.min_points_per_cell
+    blocking = count((z >= low) & (z <= high)) > 0
     floor = count(np.abs(z) < 0.05) > 0
-    # A scan samples the floor sparsely: a 5 cm cell may hold no floor point though the
-    # floor around it is plain to see. Likewise a table top: close one-cell gaps.
-    floor_seen = ndimage.maximum_filter(floor, size=3)
-    overhead = count((z > high) & (z < ceiling)) >= settings.min_points_per_cell
-    occupied = blocking | (overhead & ~floor)
-    occupied = (
-        ndimage.binary_closing(occupied, structure=np.ones((3, 3)), border_value=0) | occupied
-    )
-    data = np.full(shape, UNKNOWN, dtype=np.int8)
-    data[floor_seen] = FREE
-    data[occupied] = OCCUPIED
+    overhead = count((z > high) & (z < ceiling)) > 0
+    occupied = blocking | (overhead & ~ndimage.maximum_filter(floor, size=3))
+    # Surfaces are sampled sparsely on the fine grid: close gaps up to about 10 cm.
+    closing = np.ones((CLOSING_CELLS, CLOSING_CELLS), dtype=bool)
+    occupied = ndimage.binary_closing(occupied, structure=closing, border_value=0) | occupied
+    centres = occupied[sub // 2 :: sub, sub // 2 :: sub]
+    # A scan samples the floor sparsely too: floor seen in a cell or next to it counts.
+    floor_cells = floor.reshape(frame.height, sub, frame.width, sub).any(axis=(1, 3))
+    data = np.full((frame.height, frame.width), UNKNOWN, dtype=np.int8)
+    data[ndimage.maximum_filter(floor_cells, size=3)] = FREE
+    data[centres] = OCCUPIED
     return OccupancyGrid(data, frame)
 
 
