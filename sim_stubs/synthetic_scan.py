@@ -101,3 +101,55 @@ def write_scan(path, xyz: np.ndarray, rgb: np.ndarray) -> None:
     cloud.colors = o3d.utility.Vector3dVector(np.clip(rgb, 0, 1))
     if not o3d.io.write_point_cloud(str(path), cloud):
         raise OSError(f"cannot write {path}")
+
+
+def write_glb(path, vertices: np.ndarray, triangles: np.ndarray) -> None:
+    """A binary glTF 2.0 mesh (positions + indices), as phone scanners export them.
+
+    open3d's own .glb writer produces files its reader cannot load, so tests write here.
+    """
+    import json
+    import struct
+
+    positions = np.ascontiguousarray(vertices, dtype=np.float32)
+    indices = np.ascontiguousarray(triangles, dtype=np.uint32).ravel()
+    blob = positions.tobytes() + indices.tobytes()
+    document = {
+        "asset": {"version": "2.0", "generator": "nava3-bt synthetic_scan"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "buffers": [{"byteLength": len(blob)}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": positions.nbytes, "target": 34962},
+            {
+                "buffer": 0,
+                "byteOffset": positions.nbytes,
+                "byteLength": indices.nbytes,
+                "target": 34963,
+            },
+        ],
+        "accessors": [
+            {
+                "bufferView": 0,
+                "componentType": 5126,
+                "count": len(positions),
+                "type": "VEC3",
+                "min": positions.min(axis=0).tolist(),
+                "max": positions.max(axis=0).tolist(),
+            },
+            {"bufferView": 1, "componentType": 5125, "count": len(indices), "type": "SCALAR"},
+        ],
+    }
+    text = json.dumps(document).encode()
+    text += b" " * (-len(text) % 4)  # chunks are 4-byte aligned
+    blob += b"\0" * (-len(blob) % 4)
+    body = (
+        struct.pack("<II", len(text), 0x4E4F534A)
+        + text
+        + struct.pack("<II", len(blob), 0x004E4942)
+        + blob
+    )
+    with open(path, "wb") as file:
+        file.write(struct.pack("<III", 0x46546C67, 2, 12 + len(body)) + body)

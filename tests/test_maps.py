@@ -17,7 +17,7 @@ from nava3_bt.drivers.base import Pose2D
 from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.mapping.map_directory import read_map_directory, write_map_directory
 from nava3_bt.mapping.scan_to_map import ScanSettings, scan_to_bundle
-from nava3_bt.sim_stubs.synthetic_scan import sample_world_scan, write_scan
+from nava3_bt.sim_stubs.synthetic_scan import sample_world_scan, write_glb, write_scan
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 
@@ -276,3 +276,42 @@ def test_odometry_is_placed_in_the_map_by_the_profile_origin() -> None:
             peer.close()
             host_bus.shutdown()
             peer_bus.shutdown()
+
+
+@pytest.mark.parametrize("suffix", [".obj", ".glb"])
+def test_meshes_are_sampled_over_their_surfaces(tmp_path: Path, suffix: str) -> None:
+    """A meshed scan (Polycam/Scaniverse export style): a 6 m x 4 m room with a table, y-up."""
+    import open3d as o3d
+
+    def box(x0, y0, z0, x1, y1, z1):  # in the robot's z-up frame, turned y-up below
+        mesh = o3d.geometry.TriangleMesh.create_box(x1 - x0, y1 - y0, z1 - z0)
+        mesh.translate((x0, y0, z0))
+        return mesh
+
+    parts = [
+        box(0, 0, -0.02, 6, 4, 0),  # floor
+        box(0, 0, 2.5, 6, 4, 2.52),  # ceiling
+        box(-0.1, 0, 0, 0, 4, 2.5),
+        box(6, 0, 0, 6.1, 4, 2.5),
+        box(0, -0.1, 0, 6, 0, 2.5),
+        box(0, 4, 0, 6, 4.1, 2.5),
+        box(2.5, 1.5, 0, 3.5, 2.5, 0.75),  # a table, solid to the floor
+    ]
+    room = parts[0]
+    for part in parts[1:]:
+        room += part
+    vertices = np.asarray(room.vertices)
+    room.vertices = o3d.utility.Vector3dVector(
+        np.column_stack([vertices[:, 0], vertices[:, 2], -vertices[:, 1]])
+    )
+    room.compute_vertex_normals()
+    path = tmp_path / f"room{suffix}"
+    if suffix == ".glb":
+        write_glb(path, np.asarray(room.vertices), np.asarray(room.triangles))
+    else:
+        assert o3d.io.write_triangle_mesh(str(path), room)
+    bundle, report = scan_to_bundle(path, [], ScanSettings())
+    assert (report.up_axis, report.units) == ("y", "m")
+    grid = bundle.grid
+    assert grid.value_at(1.0, 1.0) == FREE and grid.value_at(3.0, 2.0) == OCCUPIED  # floor, table
+    assert grid.value_at(6.05, 2.0) == OCCUPIED and grid.value_at(1.0, 3.5) == FREE  # wall, corner
