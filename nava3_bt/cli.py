@@ -22,8 +22,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="nava3",
         description="NavA3-BT: a behaviour-tree robot executive that understands a high-level request "
-        "and finds the object that fulfils it. Everything runs offline in the bundled simulated "
-        "office; see README.md.",
+        "and finds the object that fulfils it: offline in the bundled simulated office, or on a "
+        "RealMan base or Unitree Go2 (`nava3 robots`, `nava3 run --map`); see README.md.",
     )
     parser.add_argument("--version", action="version", version=f"nava3-bt {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
