@@ -20,9 +20,10 @@ import threading
 import time
 from typing import Any
 
-from nava3_bt.drivers.base import ODOM_ORIGIN, Base, BaseHealth, Pose2D
+from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth, Pose2D
 from nava3_bt.drivers.command_stream import CommandStream
-from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity, VelocityRamp
+from nava3_bt.drivers.motion_limits import BaseLimits
+from nava3_bt.drivers.ramped_base import RampedBase
 from nava3_bt.errors import UserError
 
 STATE_TOPIC = "rt/sportmodestate"
@@ -68,7 +69,7 @@ def _clamp(value: float, bounds: tuple[float, float]) -> float:
     return max(bounds[0], min(bounds[1], value))
 
 
-class Go2Base(Base):
+class Go2Base(RampedBase):
     """A Go2 as a holonomic base: body-frame (vx, vy, vyaw) through SportClient.Move."""
 
     def __init__(
@@ -98,14 +99,12 @@ class Go2Base(Base):
         self.odom_origin = odom_origin
         self.feedback_timeout = feedback_timeout
         initialise_dds(domain_id, network_interface)
-        self._lock = threading.Lock()
-        self._ramp = VelocityRamp(self.limits, command_timeout)
+        self._init_ramp(self.limits, command_timeout)
         self._state: Any = None
         self._state_time = -math.inf
         self._moving = False
         self._last_balance = -math.inf
         self._rpc_error = ""
-        self._closed = False
         self.client = SportClient()
         self.client.SetTimeout(rpc_timeout)
         self.client.Init()
@@ -126,16 +125,6 @@ class Go2Base(Base):
             float(state.position[0]), float(state.position[1]), float(state.imu_state.rpy[2])
         )
         return self.odom_origin.compose(local)
-
-    def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
-        if self._closed:
-            return
-        with self._lock:
-            self._ramp.target(BodyVelocity(linear, angular, lateral), time.monotonic())
-
-    def stop(self) -> None:
-        with self._lock:
-            self._ramp.target(BodyVelocity(), time.monotonic())
 
     def health(self) -> BaseHealth:
         with self._lock:
@@ -176,9 +165,6 @@ class Go2Base(Base):
         self._subscriber.Close()
 
     # -- Go2 specifics ---------------------------------------------------------------------
-    @property
-    def command_stream(self) -> CommandStream:
-        return self._stream
 
     def _on_state(self, state: Any) -> None:
         with self._lock:

@@ -12,7 +12,6 @@ Safety, in order of what can go wrong:
 from __future__ import annotations
 
 import math
-import threading
 import time
 from importlib import resources
 from typing import Any
@@ -20,9 +19,10 @@ from typing import Any
 import can
 import cantools
 
-from nava3_bt.drivers.base import ODOM_ORIGIN, Base, BaseHealth, Pose2D, wrap_angle
+from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth, Pose2D, wrap_angle
 from nava3_bt.drivers.command_stream import CommandStream
-from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity, VelocityRamp
+from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity
+from nava3_bt.drivers.ramped_base import RampedBase
 
 MOTION_COMMAND = 0x111
 SYSTEM_STATE = 0x211
@@ -52,7 +52,7 @@ def agilex_database() -> cantools.database.can.Database:
     return cantools.database.load_string(dbc, database_format="dbc")
 
 
-class RealManCanBase(Base):
+class RealManCanBase(RampedBase):
     """A differential or omni base on CAN (AgileX protocol V2)."""
 
     def __init__(
@@ -80,8 +80,7 @@ class RealManCanBase(Base):
         self._owns_bus = bus is None
         # python-can's own configuration (~/.canrc, CAN_INTERFACE, ...) when no bus is given.
         self.bus = bus if bus is not None else can.Bus(**(bus_config or {}))
-        self._lock = threading.Lock()
-        self._ramp = VelocityRamp(self.limits, command_timeout)
+        self._init_ramp(self.limits, command_timeout)
         self._odom = Pose2D(0.0, 0.0, 0.0)
         self._wheels: tuple[float, float] | None = None
         self._state: dict[str, Any] | None = None
@@ -89,7 +88,6 @@ class RealManCanBase(Base):
         self._last_odom_time = -math.inf
         self._bus_error = ""
         self._bus_errors = 0
-        self._closed = False
         self._notifier = can.Notifier(self.bus, [_FeedbackListener(self)], timeout=0.05)
         self._send(CONTROL_MODE, {"mode": 1})  # out of standby: the base obeys 0x111 from now on
         self._stream = CommandStream(
@@ -104,16 +102,6 @@ class RealManCanBase(Base):
     def pose(self) -> Pose2D:
         with self._lock:
             return self.odom_origin.compose(self._odom)
-
-    def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
-        if self._closed:
-            return
-        with self._lock:
-            self._ramp.target(BodyVelocity(linear, angular, lateral), time.monotonic())
-
-    def stop(self) -> None:
-        with self._lock:
-            self._ramp.target(BodyVelocity(), time.monotonic())
 
     def health(self) -> BaseHealth:
         now = time.monotonic()
@@ -168,10 +156,6 @@ class RealManCanBase(Base):
         self._send(CONTROL_MODE, {"mode": 1})
         with self._lock:
             self._bus_error = ""
-
-    @property
-    def command_stream(self) -> CommandStream:
-        return self._stream
 
     @property
     def bus_errors(self) -> int:

@@ -18,7 +18,6 @@ from __future__ import annotations
 import json
 import math
 import socket
-import threading
 import time
 from typing import Any
 
@@ -30,7 +29,8 @@ from nava3_bt.drivers.base import (
     Pose2D,
 )
 from nava3_bt.drivers.command_stream import CommandStream
-from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity, VelocityRamp
+from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity
+from nava3_bt.drivers.ramped_base import RampedBase
 
 MOVE_STATES = {
     "idle": NavigationState.IDLE,
@@ -104,7 +104,7 @@ class ChassisConnection:
             self._socket = None
 
 
-class RealManTcpBase(NavigatingBase):
+class RealManTcpBase(RampedBase, NavigatingBase):
     def __init__(
         self,
         *,
@@ -121,8 +121,7 @@ class RealManTcpBase(NavigatingBase):
         self.limits = limits or BaseLimits()
         self.feedback_timeout = feedback_timeout
         self._connection = ChassisConnection(host, port, request_timeout)
-        self._lock = threading.Lock()
-        self._ramp = VelocityRamp(self.limits, command_timeout)
+        self._init_ramp(self.limits, command_timeout)
         self._status: dict[str, Any] | None = None
         self._status_time = -math.inf
         self._pending_goal: Pose2D | None = None
@@ -132,7 +131,6 @@ class RealManTcpBase(NavigatingBase):
         self._joy_active = False
         self._error = ""
         self._retry_at = 0.0
-        self._closed = False
         self._stream = CommandStream(
             name=f"{name}-api", period=command_period, send=self._stream_tick, on_error=self._failed
         )
@@ -148,15 +146,12 @@ class RealManTcpBase(NavigatingBase):
         return Pose2D(float(p["x"]), float(p["y"]), float(p["theta"]))
 
     def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
-        if self._closed:
-            return
-        with self._lock:
-            # A differential chassis: lateral is not available and is dropped by the limits.
-            self._ramp.target(BodyVelocity(linear, angular, 0.0), time.monotonic())
+        # A differential chassis: lateral is not available.
+        super().set_velocity(linear, angular, 0.0)
 
     def stop(self) -> None:
+        super().stop()
         with self._lock:
-            self._ramp.target(BodyVelocity(), time.monotonic())
             if self._navigating or self._pending_goal is not None:
                 self._cancel_requested = True
                 self._pending_goal = None
@@ -223,10 +218,6 @@ class RealManTcpBase(NavigatingBase):
         with self._lock:
             self._pending_goal = None
             self._cancel_requested = True
-
-    @property
-    def command_stream(self) -> CommandStream:
-        return self._stream
 
     # -- the socket thread -----------------------------------------------------------------
     def _stream_tick(self, now: float) -> None:

@@ -336,7 +336,7 @@ def _rerun_logger(args: argparse.Namespace, mission):
 
 
 def _write_report(args: argparse.Namespace, mission, recorder, report) -> Path:
-    from nava3_bt.visualisation.run_recording import read_recording
+    from nava3_bt.visualisation.run_recording import recording_from_lines
     from nava3_bt.visualisation.run_report import write_report
 
     goal_id = report.target_instance
@@ -353,7 +353,7 @@ def _write_report(args: argparse.Namespace, mission, recorder, report) -> Path:
             secrets.append(os.environ.get(str(section.get("api_key_env", "")), ""))
     return write_report(
         args.report,
-        recording=read_recording(recorder.path),
+        recording=recording_from_lines(recorder.path, recorder.lines),  # no second read
         report=report.as_dict(),
         annotated=mission.map.annotated,
         image_frame=mission.map.image_frame,

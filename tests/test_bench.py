@@ -183,6 +183,12 @@ def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
     assert table.count(f"full [{mini_run}]") == 2
     assert (tmp_path / "c" / "sr_per_scene.png").exists()
     assert main(["bench", "compare", str(tmp_path)]) == 2
+    damaged = tmp_path / "damaged"
+    damaged.mkdir()
+    (damaged / "results.json").write_text("{not json")
+    (damaged / "episodes.jsonl").write_text("")
+    assert main(["bench", "compare", str(damaged)]) == 2
+    assert "a damaged results.json" in capsys.readouterr().err
 
 
 def test_ray_executor_on_a_local_ray(tmp_path: Path) -> None:

@@ -6,30 +6,26 @@ MAPDIR exactly as on a robot."""
 
 from __future__ import annotations
 
-import itertools
 from pathlib import Path
 
-import can
 import pytest
 from shapely.geometry import Point
 
 from nava3_bt.cli import main
 from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.realman_can import RealManCanBase
 from nava3_bt.drivers.robot_profile import load_profile
 from nava3_bt.mapping.map_directory import write_map_directory
 from nava3_bt.models.sentence_embeddings import shared_embedder
+from nava3_bt.planning import GridPlanner
 from nava3_bt.robot_mission import RobotMission, RobotMissionConfig
 from nava3_bt.sim_mission import robot_spec
-from nava3_bt.sim_stubs.agilex_can_peer import AgileXBasePeer
-from nava3_bt.sim_stubs.realtime_sim import RealTimeSim
+from nava3_bt.sim_stubs.peer_robot import PeerRobot
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 
 START = Pose2D(8.7, 5.6, 0.0)
-_channels = itertools.count()
 
 
 @pytest.fixture(scope="module")
@@ -43,27 +39,20 @@ def test_a_mission_from_a_mapdir_through_the_can_driver(office_map: Path) -> Non
     world = load_world("office")
     profile = load_profile("realman-can")
     sim = Simulator(world, start=START, robot=robot_spec(profile))
-    realtime = RealTimeSim(step=sim.step).start()
-    channel = f"robot-mission-{next(_channels)}"
-    peer_bus, host_bus = (can.Bus(interface="virtual", channel=channel) for _ in range(2))
-    peer = AgileXBasePeer(bus=peer_bus, base=sim.base, lock=realtime.lock, track_width=0.55)
-    base = RealManCanBase(bus=host_bus, limits=profile.limits, track_width=0.55, odom_origin=START)
+    # The real CAN driver against the simulated AgileX base, as `nava3 run --robot` sets up.
+    peer_robot = PeerRobot(profile=profile, sim=sim, planner=GridPlanner(build_map(world).grid))
     try:
         mission = RobotMission(
             RobotMissionConfig(
                 map_dir=office_map, robot="realman-can", instruction="I want a cup of coffee"
             ),
-            base=base,
+            base=peer_robot.base,
             camera=sim.camera,
             pointer=SimPointer(world, sim.geometry, embedder=shared_embedder()),
         )
         result = mission.run()
     finally:
-        base.close()
-        peer.close()
-        realtime.stop()
-        peer_bus.shutdown()
-        host_bus.shutdown()
+        peer_robot.close()
     assert result["outcome"] == "success", result
     assert (
         result["target_object"] == "coffee machine" and result["regions_visited"][0] == "Tea Room"

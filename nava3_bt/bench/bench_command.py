@@ -185,10 +185,14 @@ def compare_command(args: argparse.Namespace) -> int:
             raise UserError(
                 f"{directory}: no results.json/episodes.jsonl (not a nava3 bench output)"
             )
-        metas.append(json.loads(results_file.read_text()))
-        rows += [
-            json.loads(line) for line in (directory / EPISODES).read_text().splitlines() if line
-        ]
+        try:
+            metas.append(json.loads(results_file.read_text()))
+            episodes = (directory / EPISODES).read_text().splitlines()
+            rows += [json.loads(line) for line in episodes if line]
+        except json.JSONDecodeError as error:
+            raise UserError(
+                f"{directory}: a damaged results.json or episodes.jsonl ({error.msg})"
+            ) from None
     suites = {m["suite"] for m in metas}
     if len(suites) > 1:
         raise UserError(

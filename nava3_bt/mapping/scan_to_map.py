@@ -33,7 +33,6 @@ class ScanSettings:
     voxel: float = 0.02  # m: down-sampling
     up_axis: str | None = None  # "y" | "z"; None: detect
     units: str | None = None  # "m" | "cm" | "mm"; None: detect
-    min_points_per_cell: int = 3
     margin: float = 0.3  # m around the scan's extent
 
 

@@ -248,6 +248,11 @@ def read_recording(path: Path) -> Recording:
             lines.append(json.loads(line))
         except json.JSONDecodeError as error:
             raise UserError(f"{path}:{number}: not a recording line ({error.msg})") from None
+    return recording_from_lines(path, lines)
+
+
+def recording_from_lines(path: Path, lines: list[dict[str, Any]]) -> Recording:
+    """A Recording from its parsed lines (a file's, or a recorder's still in memory)."""
     if not lines or lines[0].get("type") != "header":
         raise UserError(f"{path}: not a nava3 recording (no header line)")
     ticks = [line for line in lines[1:] if line.get("type") == "tick"]

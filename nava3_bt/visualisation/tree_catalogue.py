@@ -46,10 +46,6 @@ class NodeInfo:
     reads: tuple[str, ...]
     writes: tuple[str, ...]
 
-    @property
-    def memory(self) -> bool | None:
-        return getattr(self.node, "memory", None)
-
 
 def node_info(node: py_trees.behaviour.Behaviour, depth: int = 0) -> NodeInfo:
     if isinstance(node, py_trees.decorators.Decorator):
