@@ -1,6 +1,6 @@
 """The tree for other tools: Graphviz DOT (and PNG/SVG through `dot`) and BehaviorTree.CPP v4
-XML that Groot2 opens (composites by their memory flag, decorators by their BT.CPP names,
-leaves with their blackboard keys as ports)."""
+XML that BT.CPP itself loads and Groot2 opens (composites by their memory flag, decorators by
+their BT.CPP names, leaves with their blackboard keys as ports)."""
 
 from __future__ import annotations
 
@@ -28,6 +28,8 @@ KEY_DOCS = {k.name: f"{k.type}: {k.doc}" for k in KEYS}
 
 
 def btcpp_tag(node: py_trees.behaviour.Behaviour) -> str:
+    """The node's BT.CPP kind: a built-in control/decorator name, or Decorator/Condition/Action
+    for our own types (which the TreeNodesModel declares)."""
     if isinstance(node, py_trees.composites.Sequence):
         return "Sequence" if node.memory else "ReactiveSequence"
     if isinstance(node, py_trees.composites.Selector):
@@ -39,35 +41,58 @@ def btcpp_tag(node: py_trees.behaviour.Behaviour) -> str:
     return "Condition" if type(node).__name__ in GUARD_LEAVES else "Action"
 
 
-def btcpp_xml(root: py_trees.behaviour.Behaviour, tree_id: str = "NavA3") -> str:
+def is_custom(node: py_trees.behaviour.Behaviour) -> bool:
+    """Our own node types (leaves, SearchLoop): BT.CPP knows them only once registered."""
+    return btcpp_tag(node) in ("Action", "Condition", "Decorator")
+
+
+def _builtin_parameters(node: py_trees.behaviour.Behaviour, tag: str) -> dict[str, str]:
+    """The ports BT.CPP's built-ins need, from the py_trees node's own settings."""
+    if tag == "Parallel":
+        success_on_all = isinstance(node.policy, py_trees.common.ParallelPolicy.SuccessOnAll)
+        return {
+            "success_count": str(len(node.children) if success_on_all else 1),
+            "failure_count": "1",
+        }
+    if tag == "RetryUntilSuccessful":
+        return {"num_attempts": str(node.num_failures)}
+    if tag == "Repeat":
+        return {"num_cycles": str(node.num_success)}
+    if tag == "Timeout":
+        return {"msec": str(round(node.duration * 1000))}
+    return {}
+
+
+def btcpp_xml(
+    root: py_trees.behaviour.Behaviour, tree_id: str = "NavA3", *, ports: bool = True
+) -> str:
+    """BT.CPP v4 XML in the compact form its parser takes: our types as elements named by the
+    type (`<EStopGuard name=.../>`), built-ins by their BT.CPP names. With `ports`, every
+    blackboard key a node uses is a port attribute remapped to the key (`goal="{goal}"`);
+    without, the same tree loads in BT.CPP with leaves that declare no ports (the Python
+    bindings cannot declare ports for Python nodes)."""
     document = ET.Element("root", BTCPP_format="4", main_tree_to_execute=tree_id)
     tree = ET.SubElement(document, "BehaviorTree", ID=tree_id)
     models: dict[str, NodeInfo] = {}
     parents = {id(root): tree}
     for info in walk(root):
         node = info.node
-        tag = btcpp_tag(node)
         attributes = {"name": node.name}
-        if tag in ("Action", "Condition") or tag == "Decorator":
-            attributes = {"ID": info.type_name, "name": node.name}
+        if is_custom(node):
+            element_name = info.type_name
             models.setdefault(info.type_name, info)
-            for key in sorted({*info.reads, *info.writes}):
-                attributes[key] = "{" + key + "}"  # the port remapped to the blackboard key
-        if tag == "Parallel":
-            policy = node.policy
-            attributes["success_count"] = str(
-                len(node.children)
-                if isinstance(policy, py_trees.common.ParallelPolicy.SuccessOnAll)
-                else 1
-            )
-            attributes["failure_count"] = "1"
-        element = ET.SubElement(parents.get(id(node), tree), tag, attributes)
+            if ports:
+                for key in sorted({*info.reads, *info.writes}):
+                    attributes[key] = "{" + key + "}"  # the port remapped to the blackboard key
+        else:
+            element_name = btcpp_tag(node)
+            attributes.update(_builtin_parameters(node, element_name))
+        element = ET.SubElement(parents.get(id(node), tree), element_name, attributes)
         for child in node.children:
             parents[id(child)] = element
     model = ET.SubElement(document, "TreeNodesModel")
     for type_name, info in models.items():
-        kind = "Decorator" if info.kind == "decorator" else btcpp_tag(info.node)
-        entry = ET.SubElement(model, kind, ID=type_name)
+        entry = ET.SubElement(model, btcpp_tag(info.node), ID=type_name)
         if info.doc:
             ET.SubElement(entry, "MetadataFields").append(
                 ET.Element("Metadata", description=info.doc)
