@@ -1,1 +1,1 @@
-"""py_trees leaves of the NavA3 tree, one module per concern (see the tree issue)."""
+"""py_trees leaves of the NavA3 tree, one module per concern (docs/tree.md)."""

@@ -7,8 +7,8 @@ import math
 import numpy as np
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.motion import BaseNavigationDrive, PathDrive
-from nava3_bt.path_following import turn_towards
+from nava3_bt.navigation.drive import BaseNavigationDrive, PathDrive
+from nava3_bt.navigation.pure_pursuit import turn_towards
 
 
 class Approach(MissionLeaf):

@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.mission_context import MissionContext
+from nava3_bt.mission.context import MissionContext
 
 
 class EStopGuard(MissionLeaf):

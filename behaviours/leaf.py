@@ -6,8 +6,8 @@ import py_trees
 
 from nava3_bt.blackboard import attach_keys, fail
 from nava3_bt.drivers.base import NavigatingBase
-from nava3_bt.mission_context import MissionContext
-from nava3_bt.motion import BaseNavigationDrive, PathDrive
+from nava3_bt.mission.context import MissionContext
+from nava3_bt.navigation.drive import BaseNavigationDrive, PathDrive
 
 Status = py_trees.common.Status
 

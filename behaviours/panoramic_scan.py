@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.drivers.base import wrap_angle
+from nava3_bt.frames import wrap_angle
 from nava3_bt.observations import ScanView
 from nava3_bt.workers import WorkerCall
 

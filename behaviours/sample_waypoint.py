@@ -10,7 +10,7 @@ from nava3_bt.behaviours.leaf import MissionLeaf, Status
 class SampleWaypoint(MissionLeaf):
     """A uniformly random, reachable, free point inside the region (as the paper samples)."""
 
-    READS = ("region",)
+    READS = ("region", "region_waypoints_left")
     WRITES = ("waypoint", "region_waypoints_left")
 
     def update(self) -> Status:
@@ -32,7 +32,7 @@ class SampleWaypoint(MissionLeaf):
 class UsePlannedPoint(MissionLeaf):
     """Take the exploration point the Pointing-VLM chose, if there is one."""
 
-    READS = ()
+    READS = ("planned_point", "region_waypoints_left")
     WRITES = ("planned_point", "waypoint", "region_waypoints_left")
 
     def update(self) -> Status:

@@ -12,9 +12,12 @@ Status = py_trees.common.Status
 class SearchLoop(py_trees.decorators.Decorator):
     """Like py_trees' Retry, but bounded by the search itself (no region left) rather than a count."""
 
+    READS = ("search_exhausted",)
+    WRITES = ()
+
     def __init__(self, name: str, child: py_trees.behaviour.Behaviour) -> None:
         super().__init__(name=name, child=child)
-        self.bb = attach_keys(self, reads=("search_exhausted",))
+        self.bb = attach_keys(self, reads=self.READS)
 
     def update(self) -> Status:
         status = self.decorated.status

@@ -18,8 +18,8 @@ import time
 
 import numpy as np
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.sim_stubs.go2_sport_peer import STOP_MOVE
 
 

@@ -2,7 +2,7 @@
 
     python benchmarks/bench_missions.py [--seeds 3] [--latency 2]
 
-Targets (the tree issue): a typical office mission <= 10 s wall time on one core (run it
+Targets (docs/tree.md): a typical office mission <= 10 s wall time on one core (run it
 under `taskset -c 0`), tree tick p99 <= 2 ms, and with --model-latency 2 the longest tick
 <= 20 ms. Reports per-mission figures and the worst over all missions. SIMULATED
 perception: the pointer reads ground-truth instance masks.
@@ -14,7 +14,7 @@ import argparse
 import os
 import time
 
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 
 MISSIONS = (
     ("I want a cup of coffee", "coffee_machine"),

@@ -21,8 +21,7 @@ import numpy as np
 import open3d as o3d
 from shapely.geometry import Point
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.frames import world_from_base
+from nava3_bt.frames import Pose2D, world_from_base
 from nava3_bt.sim_stubs.renderer import Renderer
 from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator
 from nava3_bt.sim_stubs.world_file import load_world

@@ -22,7 +22,8 @@ import torch
 from PIL import Image
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
+from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import CameraIntrinsics
 from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL, TransformersPointer
 from tests.tiny_qwen import build_tiny_qwen
 

@@ -4,40 +4,17 @@ from __future__ import annotations
 
 import abc
 import enum
-import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from nava3_bt.drivers.closeable import Closeable
+from nava3_bt.frames import Pose2D
 
-
-@dataclass(frozen=True)
-class Pose2D:
-    """A planar pose in the map/world frame (REP 103: x, y on the floor, yaw CCW, radians)."""
-
-    x: float
-    y: float
-    yaw: float
-
-    def distance_to(self, other: Pose2D) -> float:
-        return math.hypot(other.x - self.x, other.y - self.y)
-
-    def compose(self, local: Pose2D) -> Pose2D:
-        """This pose followed by `local`, expressed in this pose's frame."""
-        c, s = math.cos(self.yaw), math.sin(self.yaw)
-        return Pose2D(
-            x=self.x + c * local.x - s * local.y,
-            y=self.y + s * local.x + c * local.y,
-            yaw=wrap_angle(self.yaw + local.yaw),
-        )
-
+if TYPE_CHECKING:
+    from nava3_bt.drivers.robot_profile import RobotProfile
 
 # Where odometry starts when a profile does not place it in the map: the map's origin.
 ODOM_ORIGIN = Pose2D(0.0, 0.0, 0.0)
-
-
-def wrap_angle(angle: float) -> float:
-    """Angle wrapped to [-pi, pi)."""
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 @dataclass(frozen=True)
@@ -62,6 +39,17 @@ class Base(Closeable):
     Implementations own safety at their level: velocity and acceleration limits, a command
     watchdog that stops the base when commands stop, and a stopped base after `close()`.
     """
+
+    @classmethod
+    def profile_keywords(cls, profile: RobotProfile) -> dict[str, Any]:
+        """The constructor's keyword arguments a robot profile gives; drivers add theirs."""
+        return {"name": profile.name, "limits": profile.limits}
+
+    @classmethod
+    def from_profile(cls, profile: RobotProfile, **overrides: Any) -> Base:
+        """Open this driver as the profile says; `overrides` replace profile keywords (tests,
+        simulated peers)."""
+        return cls(**{**cls.profile_keywords(profile), **overrides})
 
     @abc.abstractmethod
     def pose(self) -> Pose2D:

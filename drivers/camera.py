@@ -4,30 +4,15 @@ from __future__ import annotations
 
 import abc
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from nava3_bt.drivers.closeable import Closeable
+from nava3_bt.frames import CameraIntrinsics
 
-
-@dataclass(frozen=True)
-class CameraIntrinsics:
-    """Pinhole intrinsics; pixel (u, v) integers are pixel centres, as RealSense uses them."""
-
-    width: int
-    height: int
-    fx: float
-    fy: float
-    cx: float
-    cy: float
-
-    @classmethod
-    def d435i_color_640x480(cls) -> CameraIntrinsics:
-        """What the authors' D435i colour stream reported at 640x480."""
-        return cls(width=640, height=480, fx=606.0, fy=606.0, cx=335.0, cy=239.0)
-
-    def matrix(self) -> np.ndarray:
-        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+if TYPE_CHECKING:
+    from nava3_bt.drivers.robot_profile import RobotProfile
 
 
 @dataclass(frozen=True)
@@ -53,6 +38,23 @@ class RGBDFrame:
 
 class Camera(Closeable):
     """Abstract RGB-D camera."""
+
+    @classmethod
+    def profile_keywords(cls, profile: RobotProfile) -> dict[str, Any]:
+        """The constructor's keyword arguments the profile's camera section gives."""
+        camera = profile.camera
+        return {
+            "name": f"{profile.name}-camera",
+            "mount": camera.mount,
+            "serial": camera.serial,
+            "width": camera.width,
+            "height": camera.height,
+            "fps": camera.fps,
+        }
+
+    @classmethod
+    def from_profile(cls, profile: RobotProfile, **overrides: Any) -> Camera:
+        return cls(**{**cls.profile_keywords(profile), **overrides})
 
     @property
     @abc.abstractmethod

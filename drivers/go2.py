@@ -18,13 +18,17 @@ import io
 import math
 import threading
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth, Pose2D
+from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth
 from nava3_bt.drivers.command_stream import CommandStream
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.drivers.ramped_base import RampedBase
 from nava3_bt.errors import UserError
+from nava3_bt.frames import Pose2D
+
+if TYPE_CHECKING:
+    from nava3_bt.drivers.robot_profile import RobotProfile
 
 STATE_TOPIC = "rt/sportmodestate"
 STAND_LOCK = 1002  # state error_code: BalanceStand() needed before Move is obeyed
@@ -71,6 +75,14 @@ def _clamp(value: float, bounds: tuple[float, float]) -> float:
 
 class Go2Base(RampedBase):
     """A Go2 as a holonomic base: body-frame (vx, vy, vyaw) through SportClient.Move."""
+
+    @classmethod
+    def profile_keywords(cls, profile: RobotProfile) -> dict[str, Any]:
+        return {
+            **super().profile_keywords(profile),
+            "odom_origin": profile.map_from_odom,
+            **profile.dds,
+        }
 
     def __init__(
         self,

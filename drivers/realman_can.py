@@ -14,15 +14,19 @@ from __future__ import annotations
 import math
 import time
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import can
 import cantools
 
-from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth, Pose2D, wrap_angle
+from nava3_bt.drivers.base import ODOM_ORIGIN, BaseHealth
 from nava3_bt.drivers.command_stream import CommandStream
 from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity
 from nava3_bt.drivers.ramped_base import RampedBase
+from nava3_bt.frames import Pose2D, wrap_angle
+
+if TYPE_CHECKING:
+    from nava3_bt.drivers.robot_profile import RobotProfile
 
 MOTION_COMMAND = 0x111
 SYSTEM_STATE = 0x211
@@ -54,6 +58,15 @@ def agilex_database() -> cantools.database.can.Database:
 
 class RealManCanBase(RampedBase):
     """A differential or omni base on CAN (AgileX protocol V2)."""
+
+    @classmethod
+    def profile_keywords(cls, profile: RobotProfile) -> dict[str, Any]:
+        return {
+            **super().profile_keywords(profile),
+            "track_width": profile.track_width,
+            "odom_origin": profile.map_from_odom,
+            "bus_config": dict(profile.can),
+        }
 
     def __init__(
         self,

@@ -19,18 +19,16 @@ import json
 import math
 import socket
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from nava3_bt.drivers.base import (
-    BaseHealth,
-    NavigatingBase,
-    NavigationState,
-    NavigationStatus,
-    Pose2D,
-)
+from nava3_bt.drivers.base import BaseHealth, NavigatingBase, NavigationState, NavigationStatus
 from nava3_bt.drivers.command_stream import CommandStream
 from nava3_bt.drivers.motion_limits import BaseLimits, BodyVelocity
 from nava3_bt.drivers.ramped_base import RampedBase
+from nava3_bt.frames import Pose2D
+
+if TYPE_CHECKING:
+    from nava3_bt.drivers.robot_profile import RobotProfile
 
 MOVE_STATES = {
     "idle": NavigationState.IDLE,
@@ -105,6 +103,10 @@ class ChassisConnection:
 
 
 class RealManTcpBase(RampedBase, NavigatingBase):
+    @classmethod
+    def profile_keywords(cls, profile: RobotProfile) -> dict[str, Any]:
+        return {**super().profile_keywords(profile), **profile.tcp}
+
     def __init__(
         self,
         *,

@@ -11,9 +11,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from nava3_bt.drivers.camera import Camera, CameraIntrinsics, RGBDFrame
+from nava3_bt.drivers.camera import Camera, RGBDFrame
 from nava3_bt.errors import UserError
-from nava3_bt.frames import CameraMount
+from nava3_bt.frames import CameraIntrinsics, CameraMount
 
 
 def _rs() -> Any:

@@ -13,11 +13,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from nava3_bt.drivers.base import ODOM_ORIGIN, Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
+from nava3_bt.drivers import registry
+from nava3_bt.drivers.base import ODOM_ORIGIN
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
-from nava3_bt.frames import CameraMount
+from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
 from nava3_bt.yaml_document import (
     DocumentProblem,
     Section,
@@ -31,8 +31,8 @@ from nava3_bt.yaml_document import (
     text,
 )
 
-BASE_DRIVERS = ("sim", "realman-can", "realman-tcp", "go2")
-CAMERA_DRIVERS = ("sim", "realsense")
+BASE_DRIVERS = (registry.SIM, *registry.BASE_DRIVERS)
+CAMERA_DRIVERS = (registry.SIM, *registry.CAMERA_DRIVERS)
 KINEMATICS = ("unicycle", "holonomic")
 PROFILE_PACKAGE = "nava3_bt.drivers"
 PROFILE_DIR = "robots"

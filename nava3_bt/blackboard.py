@@ -1,12 +1,15 @@
 """Every blackboard key of the NavA3 tree: name, type, who writes it, who reads it.
 
 Leaves register exactly the keys listed here for them (`attach_keys`), so this table is
-the tree's data flow, and a test checks it against the leaves.
+the tree's data flow, and a test checks it against every leaf both ways. "runner" is the
+mission assembly: it sets every key's initial value and reads the results for the report.
 """
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
+from typing import Any
 
 import py_trees
 
@@ -20,10 +23,11 @@ class KeySpec:
     writers: tuple[str, ...]
     readers: tuple[str, ...]
     doc: str
+    initial: Any = None  # the value every mission starts with (copied, so lists are fresh)
 
 
 KEYS: tuple[KeySpec, ...] = (
-    KeySpec("instruction", "str", ("runner",), ("ReasonGoal",), "the user's request"),
+    KeySpec("instruction", "str", ("runner",), ("ReasonGoal",), "the user's request", initial=""),
     KeySpec(
         "goal",
         "GoalInference",
@@ -39,14 +43,20 @@ KEYS: tuple[KeySpec, ...] = (
         "the region being explored",
     ),
     KeySpec(
-        "regions_visited", "list[str]", ("SelectRegion",), ("runner",), "regions entered, in order"
+        "regions_visited",
+        "list[str]",
+        ("SelectRegion",),
+        ("runner",),
+        "regions entered, in order",
+        initial=[],
     ),
     KeySpec(
         "region_waypoints_left",
         "int",
         ("SelectRegion", "SampleWaypoint", "UsePlannedPoint"),
-        ("DecideContinueOrSwitch",),
+        ("DecideContinueOrSwitch", "SampleWaypoint", "UsePlannedPoint"),
         "waypoints the current region may still get",
+        initial=0,
     ),
     KeySpec(
         "switch_region",
@@ -54,12 +64,13 @@ KEYS: tuple[KeySpec, ...] = (
         ("SelectRegion", "DecideContinueOrSwitch"),
         ("PickExplorationPoint",),
         "the last decision was to leave the current region",
+        initial=False,
     ),
     KeySpec(
         "planned_point",
         "tuple[float, float] | None",
         ("SelectRegion", "UsePlannedPoint", "PickExplorationPoint"),
-        (),
+        ("UsePlannedPoint",),
         "next exploration point the Pointing-VLM chose on the local map",
     ),
     KeySpec(
@@ -75,6 +86,7 @@ KEYS: tuple[KeySpec, ...] = (
         ("PanoramicScan",),
         ("PointTarget",),
         "frames of the last panorama, with poses",
+        initial=[],
     ),
     KeySpec(
         "detection",
@@ -87,7 +99,7 @@ KEYS: tuple[KeySpec, ...] = (
         "target_position",
         "tuple[float, float] | None",
         ("ProjectToWorld",),
-        ("Approach",),
+        ("Approach", "runner"),
         "the pointed target in the map frame",
     ),
     KeySpec(
@@ -96,6 +108,7 @@ KEYS: tuple[KeySpec, ...] = (
         ("GoToWaypoint", "DecideContinueOrSwitch"),
         ("PickExplorationPoint",),
         "waypoints explored and what happened there",
+        initial=[],
     ),
     KeySpec(
         "search_exhausted",
@@ -103,9 +116,15 @@ KEYS: tuple[KeySpec, ...] = (
         ("SelectRegion",),
         ("SearchLoop",),
         "no region is left to search",
+        initial=False,
     ),
     KeySpec(
-        "failure_reason", "str", ("every leaf",), ("runner",), "why the mission failed, for people"
+        "failure_reason",
+        "str",
+        ("every leaf",),
+        ("runner",),
+        "why the mission failed, for people",
+        initial="",
     ),
 )
 KEY_NAMES = frozenset(k.name for k in KEYS)
@@ -137,25 +156,15 @@ def fail(client: py_trees.blackboard.Client, reason: str) -> py_trees.common.Sta
 def reset_mission_state(instruction: str) -> py_trees.blackboard.Client:
     """Start a mission: every key at its initial value. Returns the runner's client."""
     client = py_trees.blackboard.Client(name="runner", namespace=NAMESPACE)
-    for key in KEY_NAMES:
-        client.register_key(key=key, access=py_trees.common.Access.WRITE)
-    initial = {
-        "instruction": instruction,
-        "goal": None,
-        "region": None,
-        "regions_visited": [],
-        "region_waypoints_left": 0,
-        "switch_region": False,
-        "planned_point": None,
-        "waypoint": None,
-        "scan": [],
-        "detection": None,
-        "target_position": None,
-        "history": [],
-        "search_exhausted": False,
-        "failure_reason": "",
-    }
-    assert set(initial) == KEY_NAMES
-    for key, value in initial.items():
-        client.set(key, value)
+    for spec in KEYS:
+        client.register_key(key=spec.name, access=py_trees.common.Access.WRITE)
+        client.set(spec.name, copy.copy(spec.initial))
+    client.instruction = instruction
     return client
+
+
+def mission_value(name: str) -> Any:
+    """A key's current value, for reports and recorders (outside the tree, no client)."""
+    if name not in KEY_NAMES:
+        raise KeyError(f"{name!r} is not in nava3_bt.blackboard.KEYS")
+    return py_trees.blackboard.Blackboard.storage.get(f"{NAMESPACE}/{name}")

@@ -1,4 +1,4 @@
-"""Frame conventions and the transforms between them.
+"""Frame conventions, the values every layer shares (poses, intrinsics) and the transforms.
 
 camera optical (x right, y down, z forward) -> base (REP 103: x forward, y left, z up)
 -> world/map (x, y on the floor, z up, yaw CCW). All transforms are 4x4 homogeneous
@@ -12,8 +12,52 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
+
+@dataclass(frozen=True)
+class Pose2D:
+    """A planar pose in the map/world frame (REP 103: x, y on the floor, yaw CCW, radians)."""
+
+    x: float
+    y: float
+    yaw: float
+
+    def distance_to(self, other: Pose2D) -> float:
+        return math.hypot(other.x - self.x, other.y - self.y)
+
+    def compose(self, local: Pose2D) -> Pose2D:
+        """This pose followed by `local`, expressed in this pose's frame."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(
+            x=self.x + c * local.x - s * local.y,
+            y=self.y + s * local.x + c * local.y,
+            yaw=wrap_angle(self.yaw + local.yaw),
+        )
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle wrapped to [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@dataclass(frozen=True)
+class CameraIntrinsics:
+    """Pinhole intrinsics; pixel (u, v) integers are pixel centres, as RealSense uses them."""
+
+    width: int
+    height: int
+    fx: float
+    fy: float
+    cx: float
+    cy: float
+
+    @classmethod
+    def d435i_color_640x480(cls) -> CameraIntrinsics:
+        """What the authors' D435i colour stream reported at 640x480."""
+        return cls(width=640, height=480, fx=606.0, fy=606.0, cx=335.0, cy=239.0)
+
+    def matrix(self) -> np.ndarray:
+        return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
+
 
 # Columns are the optical axes expressed in the base frame for a level, forward camera:
 # x_c -> -y_b, y_c -> -z_b, z_c -> +x_b.

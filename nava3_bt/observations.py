@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from nava3_bt.drivers.base import Pose2D
 from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import Pose2D
 
 
 @dataclass(frozen=True)

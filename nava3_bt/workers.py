@@ -62,9 +62,11 @@ class WorkerCall:
 class WorkerPool:
     """A small thread pool for one kind of work, with optional injected latency (a slow remote VLM)."""
 
-    def __init__(self, latency: float = 0.0, workers: int = 2) -> None:
+    def __init__(self, *, name: str, latency: float = 0.0, workers: int = 2) -> None:
+        """`name` names the threads (nava3-<name>), as a profiler or py-spy shows them."""
+        self.name = name
         self.latency = latency
-        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="nava3-model")
+        self._pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"nava3-{name}")
         self.records: list[CallRecord] = []
         self._outstanding: list[WorkerCall] = []
         self._lock = threading.Lock()

@@ -15,9 +15,9 @@ import threading
 import time
 from urllib.parse import parse_qs, urlsplit
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.path_following import PurePursuit
-from nava3_bt.planning import GridPlanner
+from nava3_bt.frames import Pose2D
+from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase
 
 JOY_HOLD = 0.5  # s a joystick command stays in force

@@ -15,8 +15,8 @@ import threading
 import time
 from dataclasses import dataclass
 
-from nava3_bt.drivers.base import Pose2D, wrap_angle
 from nava3_bt.drivers.go2 import STAND_LOCK, STATE_TOPIC, initialise_dds
+from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase
 
 MOVE_HOLD = 1.0  # s the robot keeps executing the last Move

@@ -70,7 +70,8 @@ def _find(scene: str) -> tuple[str, list[dict[str, Any]]]:
 
 
 def _category(object_type: str) -> str:
-    return " ".join(re.findall(r"[A-Z][a-z]*|[a-z]+|\d+", object_type)).lower()
+    # CamelCase words; a run of capitals is one word (CD -> cd, TVStand -> tv stand).
+    return " ".join(re.findall(r"[A-Z]+(?![a-z])|[A-Z][a-z]*|[a-z]+|\d+", object_type)).lower()
 
 
 def _color(category: str) -> tuple[float, float, float]:

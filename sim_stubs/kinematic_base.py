@@ -13,9 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from nava3_bt.clock import Clock
-from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
+from nava3_bt.drivers.base import Base, BaseHealth
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
+from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.mapping.grid import OccupancyGrid
 
 MODELS = ("unicycle", "holonomic")

@@ -13,8 +13,7 @@ import numpy as np
 import open3d as o3d
 from shapely.geometry import Point
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.frames import CameraMount, world_from_base
+from nava3_bt.frames import CameraMount, Pose2D, world_from_base
 from nava3_bt.sim_stubs.scene import SceneGeometry
 from nava3_bt.sim_stubs.world import Solid, World
 

@@ -16,7 +16,7 @@ from nava3_bt.drivers.base import Base
 from nava3_bt.drivers.registry import open_base
 from nava3_bt.drivers.robot_profile import RobotProfile
 from nava3_bt.errors import UserError
-from nava3_bt.planning import GridPlanner
+from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.sim_stubs.realtime_sim import RealTimeSim
 from nava3_bt.sim_stubs.simulator import Simulator
 

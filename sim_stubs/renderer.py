@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import open3d as o3d
 
-from nava3_bt.drivers.camera import CameraIntrinsics
+from nava3_bt.frames import CameraIntrinsics
 from nava3_bt.sim_stubs.scene import SceneGeometry
 
 LIGHT_DIRECTION = (np.array([0.25, 0.35, 0.9]) / np.linalg.norm([0.25, 0.35, 0.9])).astype(

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from nava3_bt.clock import Clock
-from nava3_bt.drivers.camera import Camera, CameraIntrinsics, RGBDFrame
-from nava3_bt.frames import CameraMount, world_from_base
+from nava3_bt.drivers.camera import Camera, RGBDFrame
+from nava3_bt.frames import CameraIntrinsics, CameraMount, world_from_base
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase
 from nava3_bt.sim_stubs.renderer import Renderer
 from nava3_bt.sim_stubs.scene import SceneGeometry

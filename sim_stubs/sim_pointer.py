@@ -31,6 +31,7 @@ CATEGORY_SIMILARITY = 0.7  # embedding cosine above which a category is taken fo
 class SimPointer(PointingModel):
     name = "sim-perception"
     convention = "absolute"
+    simulated = True
 
     def __init__(
         self,

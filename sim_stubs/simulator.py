@@ -5,10 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from nava3_bt.clock import SimClock
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
 from nava3_bt.drivers.motion_limits import BaseLimits
-from nava3_bt.frames import CameraMount
+from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase, OdometryDrift
 from nava3_bt.sim_stubs.scene import SceneGeometry
 from nava3_bt.sim_stubs.sim_camera import DepthNoise, SimCamera

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from nava3_bt.drivers.camera import CameraIntrinsics
+from nava3_bt.frames import CameraIntrinsics
 
 
 class SoftwareD435i:

@@ -8,8 +8,8 @@ from collections.abc import Callable
 import numpy as np
 
 from nava3_bt.clock import SimClock
-from nava3_bt.drivers.base import Pose2D
 from nava3_bt.drivers.motion_limits import BaseLimits
+from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase
 from nava3_bt.sim_stubs.realtime_sim import RealTimeSim

@@ -8,11 +8,11 @@ import threading
 import numpy as np
 
 from nava3_bt.clock import SimClock
-from nava3_bt.drivers.base import Base, BaseHealth, Pose2D, wrap_angle
-from nava3_bt.drivers.camera import Camera, CameraIntrinsics, RGBDFrame
-from nava3_bt.frames import CameraMount
+from nava3_bt.drivers.base import Base, BaseHealth
+from nava3_bt.drivers.camera import Camera, RGBDFrame
+from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D, wrap_angle
 from nava3_bt.mapping.grid import FREE, OCCUPIED, GridFrame, OccupancyGrid
-from nava3_bt.mission_context import MissionContext, MissionSettings
+from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.models.interfaces import (
     Decision,
     GoalInference,
@@ -20,7 +20,7 @@ from nava3_bt.models.interfaces import (
     ReasoningModel,
     RegionOption,
 )
-from nava3_bt.planning import GridPlanner
+from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.workers import WorkerPool
 
 STEP = 0.05  # s of stub time per velocity command
@@ -161,8 +161,8 @@ def make_context(
         camera=StubCamera(clock),
         reasoner=reasoner or FixedReasoner(goal),
         pointer=pointer or ScriptedPointer(["[]"]),
-        models=WorkerPool(),
-        compute=WorkerPool(),
+        models=WorkerPool(name="models"),
+        compute=WorkerPool(name="compute"),
         clock=clock,
         grid=grid,
         planner=GridPlanner(grid),

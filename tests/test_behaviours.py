@@ -14,14 +14,15 @@ from nava3_bt.behaviours.approach import Approach
 from nava3_bt.behaviours.decide_continue_or_switch import DecideContinueOrSwitch
 from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
 from nava3_bt.behaviours.guards import EStopGuard, MissionTimeout
+from nava3_bt.behaviours.leaf import MissionLeaf
 from nava3_bt.behaviours.panoramic_scan import PanoramicScan
 from nava3_bt.behaviours.point_target import PointTarget
 from nava3_bt.behaviours.project_to_world import ProjectToWorld
 from nava3_bt.behaviours.reason_goal import ReasonGoal
 from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
 from nava3_bt.behaviours.select_region import SelectRegion
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.mission_context import MissionSettings
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.context import MissionSettings
 from nava3_bt.models.interfaces import Decision, GoalInference
 from nava3_bt.observations import Detection, ScanView
 from tests.stubs import FixedReasoner, ScriptedPointer, make_context
@@ -259,39 +260,45 @@ def test_mission_timeout_counts_from_its_first_tick(state) -> None:
     assert state.failure_reason == "mission timeout after 1 s"
 
 
-def test_blackboard_table_lists_every_key_each_leaf_uses() -> None:
-    from nava3_bt.behaviours import (
-        approach,
-        decide_continue_or_switch,
-        go_to_waypoint,
-        panoramic_scan,
-        point_target,
-        project_to_world,
-        reason_goal,
-        sample_waypoint,
-        select_region,
-    )
+def test_blackboard_table_and_the_leaves_agree_both_ways() -> None:
+    """Every key a behaviour declares is in the table under it, and every behaviour the
+    table names declares that key: behaviours found by importing the package, not listed."""
+    import importlib
+    import pkgutil
 
-    modules = [
-        approach,
-        decide_continue_or_switch,
-        go_to_waypoint,
-        panoramic_scan,
-        point_target,
-        project_to_world,
-        reason_goal,
-        sample_waypoint,
-        select_region,
-    ]
-    specs = {k.name: k for k in blackboard.KEYS}
-    for module in modules:
-        for leaf in vars(module).values():
+    import nava3_bt.behaviours as package
+
+    behaviours = {}
+    for module in pkgutil.iter_modules(package.__path__):
+        loaded = importlib.import_module(f"{package.__name__}.{module.name}")
+        for value in vars(loaded).values():
             if (
-                isinstance(leaf, type)
-                and hasattr(leaf, "READS")
-                and leaf.__module__ == module.__name__
+                isinstance(value, type)
+                and issubclass(value, py_trees.behaviour.Behaviour)
+                and value.__module__ == loaded.__name__
+                and hasattr(value, "READS")
+                and value is not MissionLeaf
             ):
-                for key in leaf.WRITES:
-                    assert leaf.__name__ in specs[key].writers, (leaf.__name__, key)
-                for key in leaf.READS:
-                    assert leaf.__name__ in specs[key].readers, (leaf.__name__, key)
+                behaviours[value.__name__] = value
+    missing = {
+        cls.__name__ for cls in MissionLeaf.__subclasses__() if cls.__name__ not in behaviours
+    }
+    assert not missing, missing
+    pseudo = {"runner", "every leaf"}
+    for spec in blackboard.KEYS:
+        writers = {n for n, cls in behaviours.items() if spec.name in cls.WRITES}
+        readers = {n for n, cls in behaviours.items() if spec.name in cls.READS}
+        assert set(spec.writers) - pseudo == writers, (spec.name, spec.writers, writers)
+        assert set(spec.readers) - pseudo == readers, (spec.name, spec.readers, readers)
+    declared = {k for cls in behaviours.values() for k in (*cls.READS, *cls.WRITES)}
+    assert declared <= blackboard.KEY_NAMES
+    assert len(behaviours) >= 15
+
+
+def test_every_key_starts_each_mission_at_its_table_value() -> None:
+    client = blackboard.reset_mission_state("bring me a cup")
+    client.regions_visited.append("Tea Room")
+    blackboard.reset_mission_state("again")
+    for spec in blackboard.KEYS:
+        expected = "again" if spec.name == "instruction" else spec.initial
+        assert blackboard.mission_value(spec.name) == expected, spec.name

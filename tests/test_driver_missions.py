@@ -7,8 +7,8 @@ import time
 
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 
 START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
 

@@ -5,9 +5,14 @@ import math
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
-from nava3_bt.frames import CameraMount, backproject, transform_points, world_from_base
+from nava3_bt.frames import (
+    CameraIntrinsics,
+    CameraMount,
+    Pose2D,
+    backproject,
+    transform_points,
+    world_from_base,
+)
 
 
 def test_level_forward_camera_matches_the_papers_axes() -> None:

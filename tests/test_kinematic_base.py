@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
+from nava3_bt.frames import Pose2D
 from nava3_bt.sim_stubs.kinematic_base import OdometryDrift
 from nava3_bt.sim_stubs.sim_camera import DepthNoise
 from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator

@@ -64,7 +64,7 @@ def test_map_directory_round_trip_in_ros_conventions(room_map, tmp_path: Path) -
     assert meta["origin"][2] == 0.0 and meta["negate"] == 0
     assert meta["occupied_thresh"] == 0.65 and meta["free_thresh"] == 0.196
     assert meta["nava3"]["frame"] == "map" and meta["nava3"]["source"] == "sim:test_room"
-    grid, _ = read_map_directory(tmp_path / "map")
+    grid = read_map_directory(tmp_path / "map").grid
     np.testing.assert_array_equal(grid.data, room_map.grid.data)
     assert grid.frame == room_map.grid.frame
     # map_server's PNG has the highest y in its top row: the flipped grid, with its values.

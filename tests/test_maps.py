@@ -13,7 +13,7 @@ import yaml
 from scipy import ndimage
 
 from nava3_bt.cli import main
-from nava3_bt.drivers.base import Pose2D
+from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.mapping.map_directory import read_map_directory, write_map_directory
 from nava3_bt.mapping.scan_to_map import ScanSettings, scan_to_bundle
@@ -111,7 +111,7 @@ def test_map_build_writes_a_mapdir_with_regions(scan_file: Path, tmp_path: Path,
     regions.write_text(REGIONS)
     out = tmp_path / "map"
     assert main(["map", "build", str(scan_file), "--regions", str(regions), "--out", str(out)]) == 0
-    _grid, meta = read_map_directory(out)
+    meta = read_map_directory(out).extra
     assert meta["nava3"]["up_axis"] == "y" and meta["nava3"]["units"] == "mm"
     assert meta["nava3"]["source"] == str(scan_file)
     labels = [r["label"] for r in yaml.safe_load((out / "regions.yaml").read_text())["rooms"]]
@@ -129,7 +129,7 @@ def test_ros_map_round_trip(tmp_path: Path, office) -> None:
     write_map_directory(sim_dir, build_map(world))
     out = tmp_path / "from_ros"
     assert main(["map", "build", str(sim_dir / "map.yaml"), "--out", str(out)]) == 0
-    grid, _ = read_map_directory(out)
+    grid = read_map_directory(out).grid
     assert np.array_equal(grid.data, reference.data)
     assert (grid.frame.origin_x, grid.frame.origin_y) == pytest.approx(
         (reference.frame.origin_x, reference.frame.origin_y)
@@ -144,7 +144,7 @@ def test_ros_map_round_trip(tmp_path: Path, office) -> None:
     (sim_dir / "negated.yaml").write_text(yaml.safe_dump(meta))
     out2 = tmp_path / "negated"
     assert main(["map", "build", str(sim_dir / "negated.yaml"), "--out", str(out2)]) == 0
-    assert np.array_equal(read_map_directory(out2)[0].data, reference.data)
+    assert np.array_equal(read_map_directory(out2).grid.data, reference.data)
 
 
 @pytest.mark.parametrize(

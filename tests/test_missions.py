@@ -9,9 +9,9 @@ import sys
 import py_trees
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.mission_context import MissionSettings
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.context import MissionSettings
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 
 CORRIDOR_WEST = Pose2D(3.0, 5.5, 0.0)

@@ -10,8 +10,9 @@ import time
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
+from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
+from nava3_bt.frames import CameraIntrinsics
 from nava3_bt.models.interfaces import GoalInference, RegionOption
 from nava3_bt.models.openai_backend import (
     ModelError,
@@ -328,7 +329,7 @@ def test_token_counts_land_on_the_call_record(server: FakeOpenAI) -> None:
 
     server.script = ["[(0.5, 0.5)]"]
     pointer = OpenAIPointer(chat(server))
-    pool = WorkerPool()
+    pool = WorkerPool(name="models")
     call = pool.submit(pointer.name, "point", "cup", pointer.point, _frame(), "cup")
     pool.end_tick()
     call.future.result(timeout=10)

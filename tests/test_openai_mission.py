@@ -15,9 +15,9 @@ import cv2
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.mission_context import MissionSettings
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.context import MissionSettings
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from tests.openai_server import FakeOpenAI
 

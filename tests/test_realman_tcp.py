@@ -8,10 +8,11 @@ from collections.abc import Iterator
 
 import pytest
 
-from nava3_bt.drivers.base import NavigationState, Pose2D
+from nava3_bt.drivers.base import NavigationState
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.drivers.realman_tcp import ChassisConnection, ChassisError, RealManTcpBase
-from nava3_bt.planning import GridPlanner, PlannerSettings
+from nava3_bt.frames import Pose2D
+from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.chassis_tcp_peer import ChassisTcpPeer
 from tests.driver_rig import FloorRig, hold, wait_for
 

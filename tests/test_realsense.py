@@ -7,9 +7,8 @@ import pytest
 
 pytest.importorskip("pyrealsense2", reason="the realsense extra is not installed")
 
-from nava3_bt.drivers.camera import CameraIntrinsics
 from nava3_bt.drivers.realsense import RealSenseCamera
-from nava3_bt.frames import CameraMount
+from nava3_bt.frames import CameraIntrinsics, CameraMount
 from nava3_bt.sim_stubs.software_d435i import SoftwareD435i
 
 COLOR = CameraIntrinsics(width=640, height=480, fx=606.0, fy=605.0, cx=335.0, cy=239.0)

@@ -7,9 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
-from nava3_bt.frames import CameraMount, backproject, transform_points, world_from_base
+from nava3_bt.frames import (
+    CameraIntrinsics,
+    CameraMount,
+    Pose2D,
+    backproject,
+    transform_points,
+    world_from_base,
+)
 from nava3_bt.sim_stubs.renderer import Renderer
 from nava3_bt.sim_stubs.scene import SceneGeometry
 

@@ -1,31 +1,37 @@
 """`nava3 run --map MAPDIR --robot ...`: a real-robot mission from a map directory.
 
-There is no robot here, so the drivers are the real CAN driver against the simulated AgileX
-base and the simulator's camera, handed in; the map, regions, planner and tree come from the
-MAPDIR exactly as on a robot."""
+There is no robot here, so the base is the real CAN driver against the simulated AgileX base
+on python-can's virtual bus, and the camera and pointer are the simulator's, handed in; the
+map, regions, planner, tree, CLI views and recordings are exactly the robot path's."""
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
 from shapely.geometry import Point
 
-from nava3_bt.cli import main
-from nava3_bt.drivers.base import Pose2D
+from nava3_bt.cli import build_parser, main
+from nava3_bt.cli.run import run_mission
 from nava3_bt.drivers.robot_profile import load_profile
+from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.map_directory import write_map_directory
+from nava3_bt.mission.robot import RobotMission, RobotMissionConfig
+from nava3_bt.mission.sim import robot_spec
 from nava3_bt.models.sentence_embeddings import shared_embedder
-from nava3_bt.planning import GridPlanner
-from nava3_bt.robot_mission import RobotMission, RobotMissionConfig
-from nava3_bt.sim_mission import robot_spec
+from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.sim_stubs.peer_robot import PeerRobot
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
+from nava3_bt.visualisation.run_recording import read_recording
 
-START = Pose2D(8.7, 5.6, 0.0)
+START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
+TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short mission: real time costs test time
 
 
 @pytest.fixture(scope="module")
@@ -35,31 +41,110 @@ def office_map(tmp_path_factory) -> Path:
     return out
 
 
+class CanRobot:
+    """The real CAN driver against the simulated AgileX base, sim camera and sim pointer."""
+
+    def __init__(self, start: Pose2D) -> None:
+        self.world = load_world("office")
+        profile = load_profile("realman-can")
+        self.sim = Simulator(self.world, start=start, robot=robot_spec(profile))
+        self.peer_robot = PeerRobot(
+            profile=profile, sim=self.sim, planner=GridPlanner(build_map(self.world).grid)
+        )
+
+    def mission(self, config: RobotMissionConfig) -> RobotMission:
+        return RobotMission(
+            config,
+            base=self.peer_robot.base,
+            camera=self.sim.camera,
+            pointer=SimPointer(self.world, self.sim.geometry, embedder=shared_embedder()),
+        )
+
+    def close(self) -> None:
+        self.peer_robot.close()
+
+
 def test_a_mission_from_a_mapdir_through_the_can_driver(office_map: Path) -> None:
-    world = load_world("office")
-    profile = load_profile("realman-can")
-    sim = Simulator(world, start=START, robot=robot_spec(profile))
-    # The real CAN driver against the simulated AgileX base, as `nava3 run --robot` sets up.
-    peer_robot = PeerRobot(profile=profile, sim=sim, planner=GridPlanner(build_map(world).grid))
+    robot = CanRobot(START)
     try:
-        mission = RobotMission(
+        mission = robot.mission(
             RobotMissionConfig(
                 map_dir=office_map, robot="realman-can", instruction="I want a cup of coffee"
-            ),
-            base=peer_robot.base,
-            camera=sim.camera,
-            pointer=SimPointer(world, sim.geometry, embedder=shared_embedder()),
+            )
         )
-        result = mission.run()
+        report = mission.run()
     finally:
-        peer_robot.close()
-    assert result["outcome"] == "success", result
-    assert (
-        result["target_object"] == "coffee machine" and result["regions_visited"][0] == "Tea Room"
+        robot.close()
+    assert report.outcome == "success" and report.success, report.failure_reason
+    assert report.target_object == "coffee machine" and report.regions_visited[0] == "Tea Room"
+    truth = robot.sim.base.true_pose()
+    assert robot.world.solid("coffee_machine").footprint().distance(Point(truth.x, truth.y)) < 1.0
+    assert robot.sim.base.command == (0.0, 0.0, 0.0)
+    # No ground truth on a robot: the report has no such fields.
+    result = report.as_dict()
+    assert "navigation_error_m" not in result and "target_instance" not in result
+    assert result["simulated"] is False and result["world"] == str(office_map)
+
+
+def _cli_robot_run(office_map: Path, *flags: str) -> int:
+    """`nava3 run --map ... --robot realman-can` with `flags`, through the CLI's own views
+    and recorders, on the CAN driver against its peer."""
+    robot_flags = ["--map", str(office_map), "--robot", "realman-can"]
+    args = build_parser().parse_args(
+        ["run", *robot_flags, "--instruction", "I want a cup of coffee", *flags]
     )
-    truth = sim.base.true_pose()
-    assert world.solid("coffee_machine").footprint().distance(Point(truth.x, truth.y)) < 1.0
-    assert sim.base.command == (0.0, 0.0, 0.0)
+    robot = CanRobot(TEA_ROOM_DOOR)
+    try:
+        mission = robot.mission(
+            RobotMissionConfig(
+                map_dir=office_map,
+                robot="realman-can",
+                instruction=args.instruction,
+                seed=args.seed,
+            )
+        )
+        return run_mission(args, mission)
+    finally:
+        robot.close()
+
+
+def test_every_recorder_works_on_the_robot_path(office_map: Path, tmp_path: Path, capsys) -> None:
+    record, report_dir, rrd = tmp_path / "run.jsonl", tmp_path / "report", tmp_path / "run.rrd"
+    flags = ["--view", "log", "--record", str(record), "--report", str(report_dir), "--json"]
+    if shutil.which("rerun") or Path(".venv/bin/rerun").exists():
+        flags += ["--rerun", str(rrd)]
+    assert _cli_robot_run(office_map, *flags) == 0
+    out = capsys.readouterr().out.splitlines()
+    # The log view: a line per leaf step, mission-clock seconds from the mission's start.
+    assert any("ReasonGoal" in line and line.startswith("[") for line in out)
+    assert any("Approach" in line and "done" in line for line in out)
+    result = json.loads(out[-1])  # --json: the report, last
+    assert result["success"] and result["robot"] == "realman-can" and not result["simulated"]
+    assert result["target_position"] is not None and result["path_length_m"] > 0.5
+    # --record, and nava3 replay of it.
+    recording = read_recording(record)
+    assert recording.header["world"] == str(office_map)
+    assert recording.end["report"]["success"] is True
+    poses = [t["pose"] for t in recording.ticks if "pose" in t]
+    assert poses[0][:2] == pytest.approx([TEA_ROOM_DOOR.x, TEA_ROOM_DOOR.y], abs=0.05)
+    assert main(["replay", str(record), "--keys", "e q"]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("end: SUCCESS")
+    # --report: the robot's own map and trajectory (no ground-truth goal outline).
+    page = (report_dir / "index.html").read_text()
+    assert "<svg" in page and "<img " in page and "realman-can" in page
+    assert "navigation_error_m" not in page
+    # --rerun: the file rerun itself accepts.
+    if "--rerun" in flags:
+        rerun = shutil.which("rerun") or ".venv/bin/rerun"
+        verified = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True)
+        assert verified.returncode == 0, verified.stderr[-1000:]
+
+
+def test_the_live_view_works_on_the_robot_path(office_map: Path, capsys) -> None:
+    assert _cli_robot_run(office_map, "--view", "live") == 0
+    out = capsys.readouterr().out
+    assert "\x1b[H\x1b[2J" in out and "NavA3" in out and "realman-can" in out
+    assert "SUCCESS: 'I want a cup of coffee'" in out
 
 
 @pytest.mark.parametrize(
@@ -68,41 +153,32 @@ def test_a_mission_from_a_mapdir_through_the_can_driver(office_map: Path) -> Non
         ([], "the sim pointer needs the simulator"),
         (["--robot", "sim"], "--map runs a real robot"),
         (["--instruction", " "], "the instruction is empty"),
+        (["--world", "office"], "--world describes the simulated world"),
+        (["--start", "1,2,0"], "--start describes the simulated world"),
+        (["--goal", "coffee_machine"], "--goal describes the simulated world"),
+        (["--model-latency", "1"], "--model-latency describes the simulated world"),
+        (["--rate", "0"], "--rate must be between 1 and 200"),
+        (["--rate", "nan"], "--rate must be between 1 and 200"),
+        (["--views", "0"], "--views must be between 1 and 72"),
+        (["--waypoints-per-region", "0"], "--waypoints-per-region must be between"),
+        (["--timeout", "-1"], "--timeout must be a positive number"),
     ],
 )
 def test_robot_runs_refuse_mistakes_before_any_driver_opens(
     office_map: Path, extra, message, capsys
 ) -> None:
-    args = [
-        "run",
-        "--map",
-        str(office_map),
-        "--robot",
-        "realman-can",
-        "--instruction",
-        "coffee",
-        *extra,
-    ]
-    assert main(args) == 2
-    assert message in capsys.readouterr().err
+    # The profile's bus is socketcan can0, which does not exist here: had the driver been
+    # opened, the error would be "cannot open the realman-can driver".
+    args = ["run", "--map", str(office_map), "--robot", "realman-can"]
+    assert main([*args, "--instruction", "coffee", *extra]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_a_mapdir_without_regions_needs_the_no_map_variant(tmp_path: Path, capsys) -> None:
     bundle = build_map(load_world("office"))
     bundle.regions = []
     write_map_directory(tmp_path / "bare", bundle)
-    assert (
-        main(
-            [
-                "run",
-                "--map",
-                str(tmp_path / "bare"),
-                "--robot",
-                "realman-can",
-                "--instruction",
-                "coffee",
-            ]
-        )
-        == 2
-    )
+    args = ["run", "--map", str(tmp_path / "bare"), "--robot", "realman-can"]
+    assert main([*args, "--instruction", "coffee"]) == 2
     assert "has no regions" in capsys.readouterr().err

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from nava3_bt.cli import main
-from nava3_bt.drivers.registry import base_keywords, open_base
+from nava3_bt.drivers.realman_can import RealManCanBase
+from nava3_bt.drivers.registry import open_base
 from nava3_bt.drivers.robot_profile import ProfileError, builtin_robot_names, load_profile
 from nava3_bt.errors import UserError
 
@@ -36,7 +37,7 @@ def test_builtin_profiles_load() -> None:
         assert load_profile(name).name == name
     go2 = load_profile("go2")
     assert go2.kinematics == "holonomic" and go2.limits.max_lateral > 0
-    assert base_keywords(load_profile("realman-can"))["track_width"] == 0.55
+    assert RealManCanBase.profile_keywords(load_profile("realman-can"))["track_width"] == 0.55
 
 
 @pytest.mark.parametrize(

@@ -12,7 +12,7 @@ import py_trees
 import pytest
 
 from nava3_bt.clock import SimClock, WallClock
-from nava3_bt.runner import MissionRunner
+from nava3_bt.mission.runner import MissionRunner
 from tests.stubs import StubBase
 
 Status = py_trees.common.Status

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from nava3_bt.drivers.base import Pose2D
+from nava3_bt.frames import Pose2D
 from nava3_bt.models.point_parsing import parse_points
 from nava3_bt.sim_stubs.sim_pointer import SimPointer, split_query
 from nava3_bt.sim_stubs.simulator import Simulator

@@ -7,8 +7,9 @@ import json
 import numpy as np
 import pytest
 
-from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
+from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
+from nava3_bt.frames import CameraIntrinsics
 from nava3_bt.models.point_parsing import parse_points, smart_resize
 from nava3_bt.models.prompts import GLOBAL
 from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL, TransformersPointer
@@ -70,9 +71,9 @@ def test_bad_checkpoints_are_clear_errors(tmp_path) -> None:
 def test_a_mission_can_point_with_the_local_checkpoint(checkpoint, tmp_path) -> None:
     """Configuration alone selects the backend; random weights never find the target, so the
     mission must end in FAILURE with a reason and the base stopped, not crash."""
-    from nava3_bt.mission_context import MissionSettings
+    from nava3_bt.mission.context import MissionSettings
+    from nava3_bt.mission.sim import SimMission, SimMissionConfig
     from nava3_bt.models.registry import load_models_file
-    from nava3_bt.sim_mission import SimMission, SimMissionConfig
 
     models = tmp_path / "models.yaml"
     models.write_text(

@@ -16,13 +16,13 @@ import pydot
 import pytest
 
 from nava3_bt.cli import main
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.sim_mission import SimMission, SimMissionConfig
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.visualisation.live_view import CLEAR, LiveView
 from nava3_bt.visualisation.run_recording import RunRecorder, read_recording
 from nava3_bt.visualisation.run_report import redact
 from nava3_bt.visualisation.tree_catalogue import TREES, build_tree, walk
-from nava3_bt.visualisation.tree_export import btcpp_tag
+from nava3_bt.visualisation.tree_export import btcpp_tag, is_custom
 
 TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short coffee mission
 
@@ -94,7 +94,9 @@ def test_dot_parses_back_to_the_same_tree(tmp_path: Path) -> None:
 
 
 def _check_element(element: ET.Element, node: py_trees.behaviour.Behaviour) -> None:
-    assert element.tag == btcpp_tag(node), (element.tag, node.name)
+    # BT.CPP v4's compact form: our own types are elements named by the type.
+    expected = type(node).__name__ if is_custom(node) else btcpp_tag(node)
+    assert element.tag == expected, (element.tag, node.name)
     assert element.get("name") == node.name
     children = list(element)
     assert len(children) == len(node.children), node.name
@@ -124,7 +126,7 @@ def test_btcpp_xml_parses_back_with_the_same_structure_and_ports(tmp_path: Path)
             outputs = {p.get("name") for p in model if p.tag in ("output_port", "inout_port")}
             assert inputs == set(info.reads) and outputs == set(info.writes), info.type_name
             instance = tree.find(f".//*[@name='{info.node.name}']")
-            assert instance.get("ID") == info.type_name
+            assert instance.tag == info.type_name
             for key in {*info.reads, *info.writes}:
                 assert instance.get(key) == "{" + key + "}"
 

@@ -1,1 +1,1 @@
-"""Tree factories: the NavA3 tree and its ablation variants (see the tree issue)."""
+"""Tree factories: the NavA3 tree and its ablation variants (docs/tree.md)."""

@@ -33,7 +33,7 @@ from nava3_bt.behaviours.reason_goal import ReasonGoal
 from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
 from nava3_bt.behaviours.search_loop import SearchLoop
 from nava3_bt.behaviours.select_region import SelectRegion
-from nava3_bt.mission_context import MissionContext
+from nava3_bt.mission.context import MissionContext
 
 Sequence = py_trees.composites.Sequence
 Selector = py_trees.composites.Selector

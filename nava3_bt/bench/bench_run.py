@@ -15,7 +15,7 @@ from nava3_bt.bench.protocol import EpisodeSpec, Method, episode_seed
 from nava3_bt.bench.results import aggregate, write_results
 from nava3_bt.bench.task_file import TaskSuite
 from nava3_bt.errors import UserError
-from nava3_bt.mission_context import MissionSettings
+from nava3_bt.mission.context import MissionSettings
 
 EPISODES = "episodes.jsonl"
 RUN_FILE = "run.json"

@@ -14,9 +14,9 @@ from shapely.geometry import Point
 
 from nava3_bt.bench.scene_cache import free_points_near, world_and_map
 from nava3_bt.bench.task_file import Task
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.mission_context import MissionSettings
-from nava3_bt.planning import GridPlanner
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.context import MissionSettings
+from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.sim_stubs.world import World
 
 SINGLE_ROOM_MIN_DISTANCE = 2.0  # m from the goal when the world has one area only
@@ -113,7 +113,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
     import os
     import time
 
-    from nava3_bt.sim_mission import SimMission, SimMissionConfig
+    from nava3_bt.mission.sim import SimMission, SimMissionConfig
 
     began = time.perf_counter()
     world, world_map, planner = world_and_map(spec.task.world)

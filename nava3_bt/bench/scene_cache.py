@@ -8,7 +8,7 @@ from functools import cache
 from shapely.geometry import Point
 
 from nava3_bt.mapping.map_directory import MapBundle
-from nava3_bt.planning import GridPlanner, PlannerSettings
+from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.world import World
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map

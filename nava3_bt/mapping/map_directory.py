@@ -23,6 +23,7 @@ import yaml
 from nava3_bt.errors import MapError
 from nava3_bt.mapping.annotate import LabelledRegion
 from nava3_bt.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridFrame, OccupancyGrid
+from nava3_bt.mapping.regions_file import load_regions
 
 FORMAT_VERSION = 1
 # map_server's trinary reading: p = (255 - pixel) / 255; occupied if p > 0.65, free if < 0.196.
@@ -112,8 +113,11 @@ def regions_document(regions: list[LabelledRegion]) -> dict[str, Any]:
     return {"frame": "map", "rooms": rooms}
 
 
-def read_map_directory(path: Path) -> tuple[OccupancyGrid, dict[str, Any]]:
-    """The occupancy grid and map.yaml of a MAPDIR, checked for consistency."""
+def read_map_directory(path: Path) -> MapBundle:
+    """A MAPDIR read back: grid, images, regions (read once), checked for consistency.
+
+    `extra` holds map.yaml itself, for the fields only some commands need.
+    """
     meta_path = path / "map.yaml"
     try:
         meta = yaml.safe_load(meta_path.read_text())
@@ -142,7 +146,33 @@ def read_map_directory(path: Path) -> tuple[OccupancyGrid, dict[str, Any]]:
         width=data.shape[1],
         height=data.shape[0],
     )
-    return OccupancyGrid(data=data, frame=frame), meta
+    images = {}
+    for layer in ("annotated", "topdown"):
+        image_path = path / ours.get(layer, f"{layer}.png")
+        image = cv2.imread(str(image_path))
+        if image is None:
+            raise MapError(f"{path}: cannot read {image_path.name}")
+        images[layer] = cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    origin = ours.get("image_origin", meta["origin"][:2])
+    height, width = images["annotated"].shape[:2]
+    image_frame = GridFrame(
+        float(origin[0]),
+        float(origin[1]),
+        float(ours.get("image_resolution", meta["resolution"])),
+        width,
+        height,
+    )
+    regions_path = path / ours.get("regions", "regions.yaml")
+    regions = load_regions(regions_path, allow_empty=True) if regions_path.exists() else []
+    return MapBundle(
+        grid=OccupancyGrid(data=data, frame=frame),
+        topdown=images["topdown"],
+        annotated=images["annotated"],
+        image_frame=image_frame,
+        regions=regions,
+        source=str(ours.get("source", "")),
+        extra=meta,
+    )
 
 
 def _write_image(path: Path, rgb_or_gray: np.ndarray) -> None:

@@ -25,7 +25,9 @@ from nava3_bt.yaml_document import (
 MIN_FREE_FRACTION = 0.05  # of a region's cells: a region with no free floor is a mistake
 
 
-def load_regions(path: Path) -> list[LabelledRegion]:
+def load_regions(path: Path, *, allow_empty: bool = False) -> list[LabelledRegion]:
+    """The file's rooms and regions; `allow_empty`: a file with no rooms gives [] (a MAPDIR
+    without labels), instead of an error (a regions file given to be used)."""
     data, lines = read_document(path, "regions file", MapError)
     with located_problems(path, lines, MapError):
         top = Section(data, "")
@@ -58,7 +60,7 @@ def load_regions(path: Path) -> list[LabelledRegion]:
                         f"region {sub_label!r} reaches outside its room {label!r}",
                     )
                 regions.append(LabelledRegion(sub_label, sub_shape, "region", room=label))
-    if not any(r.level == "room" for r in regions):
+    if not allow_empty and not any(r.level == "room" for r in regions):
         raise MapError(f"{path}: no rooms")
     return regions
 

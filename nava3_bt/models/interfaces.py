@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import abc
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from nava3_bt.drivers.camera import RGBDFrame
+
+if TYPE_CHECKING:
+    from nava3_bt.models.prompts import Prompts
 
 
 @dataclass(frozen=True)
@@ -75,6 +80,15 @@ class ReasoningModel(abc.ABC):
     """The Reasoning-VLM: global goal inference and the local continue/switch decision."""
 
     name: str = "reasoner"
+    section: ClassVar[str] = "reasoner"  # its section of the models file
+    OPTIONS: ClassVar[type | None] = None  # the dataclass its section's options fill
+
+    @classmethod
+    def from_config(
+        cls, options: dict[str, Any], *, prompts: Prompts, embedder_factory: Callable[[], Any]
+    ) -> ReasoningModel:
+        """This backend built from its models-file section (`options`, checked)."""
+        raise NotImplementedError(f"{cls.__name__} is not configured from a models file")
 
     @abc.abstractmethod
     def infer_goal(
@@ -99,6 +113,15 @@ class PointingModel(abc.ABC):
 
     name: str = "pointer"
     convention: str = "absolute"  # how to read its coordinates: "absolute" | "normalized"
+    simulated: bool = False  # reads the simulator's truth: every report must say so
+    section: ClassVar[str] = "pointer"
+    OPTIONS: ClassVar[type | None] = None
+
+    @classmethod
+    def from_config(
+        cls, options: dict[str, Any], *, prompts: Prompts, embedder_factory: Callable[[], Any]
+    ) -> PointingModel:
+        raise NotImplementedError(f"{cls.__name__} is not configured from a models file")
 
     @abc.abstractmethod
     def point(self, frame: RGBDFrame, query: str) -> str:

@@ -95,6 +95,10 @@ def placement_priors() -> dict[str, dict[str, float]]:
 class OfflineReasoner(ReasoningModel):
     name = "offline"
 
+    @classmethod
+    def from_config(cls, options, *, prompts, embedder_factory) -> OfflineReasoner:
+        return cls(embedder=embedder_factory())
+
     def __init__(
         self,
         *,

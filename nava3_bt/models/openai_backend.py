@@ -146,6 +146,11 @@ def to_openai(messages: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 class OpenAIPointer(PointingModel):
     name = "openai"
+    OPTIONS = OpenAIEndpoint
+
+    @classmethod
+    def from_config(cls, options, *, prompts, embedder_factory) -> OpenAIPointer:
+        return cls(OpenAIChat(OpenAIEndpoint(**options)), prompts)
 
     def __init__(self, chat: OpenAIChat, prompts: Prompts | None = None) -> None:
         self.chat = chat
@@ -165,6 +170,12 @@ class OpenAIPointer(PointingModel):
 
 class OpenAIReasoner(ChatReasoner):
     """The chat reasoner over an OpenAI-compatible endpoint."""
+
+    OPTIONS = OpenAIEndpoint
+
+    @classmethod
+    def from_config(cls, options, *, prompts, embedder_factory) -> OpenAIReasoner:
+        return cls(OpenAIChat(OpenAIEndpoint(**options)), prompts)
 
     def __init__(self, chat: OpenAIChat, prompts: Prompts | None = None) -> None:
         super().__init__(chat, prompts, name=f"openai:{chat.endpoint.model}")

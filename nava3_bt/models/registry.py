@@ -13,6 +13,8 @@ robot moves.
 from __future__ import annotations
 
 import dataclasses
+import importlib
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -22,8 +24,21 @@ from nava3_bt.errors import UserError
 from nava3_bt.models.interfaces import PointingModel, ReasoningModel
 from nava3_bt.models.prompts import Prompts
 
-REASONERS = ("offline", "openai", "transformers")
-POINTERS = ("sim", "openai", "transformers")
+# Backend name -> (module, class), python-can's BACKENDS: modules import when used, so a
+# backend's heavy or optional dependencies only matter to those who pick it. Each class
+# builds itself from its checked options (`from_config`).
+REASONER_BACKENDS: dict[str, tuple[str, str]] = {
+    "offline": ("nava3_bt.models.offline_reasoner", "OfflineReasoner"),
+    "openai": ("nava3_bt.models.openai_backend", "OpenAIReasoner"),
+    "transformers": ("nava3_bt.models.transformers_backend", "TransformersReasoner"),
+}
+SIM_POINTER = "sim"  # built by the simulator's front-end: it reads the world's truth
+POINTER_BACKENDS: dict[str, tuple[str, str]] = {
+    "openai": ("nava3_bt.models.openai_backend", "OpenAIPointer"),
+    "transformers": ("nava3_bt.models.transformers_backend", "TransformersPointer"),
+}
+REASONERS = tuple(REASONER_BACKENDS)
+POINTERS = (SIM_POINTER, *POINTER_BACKENDS)
 SECTIONS = ("reasoner", "pointer", "prompts")
 
 
@@ -82,17 +97,21 @@ def _options(section: dict[str, Any], cls: type, where: str) -> dict[str, Any]:
     return options
 
 
-def _endpoint(section: dict[str, Any], where: str):
-    from nava3_bt.models.openai_backend import OpenAIEndpoint
-
-    return OpenAIEndpoint(**_options(section, OpenAIEndpoint, where))
-
-
-def _local_model(section: dict[str, Any], where: str):
-    from nava3_bt.models.transformers_backend import LocalCheckpoint, QwenVL
-
-    options = _options(section, LocalCheckpoint, where)
-    return QwenVL(LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()}))
+def _backend(
+    table: dict[str, tuple[str, str]],
+    backend: str,
+    section: dict[str, Any],
+    config: dict[str, Any],
+    embedder_factory: Callable[[], Any],
+):
+    module, name = table[backend]
+    cls = getattr(importlib.import_module(module), name)
+    options = _options(section, cls.OPTIONS, cls.section) if cls.OPTIONS else {}
+    return cls.from_config(
+        options,
+        prompts=Prompts.from_config(config.get("prompts")),
+        embedder_factory=embedder_factory,
+    )
 
 
 def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -> ReasoningModel:
@@ -117,40 +136,16 @@ def build_reasoner(name: str | None, config: dict[str, Any], embedder_factory) -
 def _reasoner(
     backend: str, section: dict[str, Any], config: dict[str, Any], embedder_factory
 ) -> ReasoningModel:
-    if backend == "offline":
-        from nava3_bt.models.offline_reasoner import OfflineReasoner
-
-        return OfflineReasoner(embedder=embedder_factory())
-    if backend == "openai":
-        from nava3_bt.models.openai_backend import OpenAIChat, OpenAIReasoner
-
-        return OpenAIReasoner(
-            OpenAIChat(_endpoint(section, "reasoner")), Prompts.from_config(config.get("prompts"))
-        )
-    if backend == "transformers":
-        from nava3_bt.models.transformers_backend import TransformersReasoner
-
-        return TransformersReasoner(
-            _local_model(section, "reasoner"), Prompts.from_config(config.get("prompts"))
-        )
-    raise UserError(f"unknown reasoner {backend!r}: use one of {', '.join(REASONERS)}")
+    if backend not in REASONER_BACKENDS:
+        raise UserError(f"unknown reasoner {backend!r}: use one of {', '.join(REASONERS)}")
+    return _backend(REASONER_BACKENDS, backend, section, config, embedder_factory)
 
 
 def build_pointer(name: str | None, config: dict[str, Any], sim_pointer_factory) -> PointingModel:
     section = dict(config.get("pointer") or {})
-    backend = name or section.get("backend", "sim")
-    if backend == "sim":
+    backend = name or section.get("backend", SIM_POINTER)
+    if backend == SIM_POINTER:
         return sim_pointer_factory()
-    if backend == "openai":
-        from nava3_bt.models.openai_backend import OpenAIChat, OpenAIPointer
-
-        return OpenAIPointer(
-            OpenAIChat(_endpoint(section, "pointer")), Prompts.from_config(config.get("prompts"))
-        )
-    if backend == "transformers":
-        from nava3_bt.models.transformers_backend import TransformersPointer
-
-        return TransformersPointer(
-            _local_model(section, "pointer"), Prompts.from_config(config.get("prompts"))
-        )
-    raise UserError(f"unknown pointer {backend!r}: use one of {', '.join(POINTERS)}")
+    if backend not in POINTER_BACKENDS:
+        raise UserError(f"unknown pointer {backend!r}: use one of {', '.join(POINTERS)}")
+    return _backend(POINTER_BACKENDS, backend, section, config, lambda: None)

@@ -39,6 +39,11 @@ class LocalCheckpoint:
 class QwenVL:
     """A loaded checkpoint: chat template, processor, `generate` under inference_mode."""
 
+    @classmethod
+    def from_options(cls, options: dict[str, Any]) -> QwenVL:
+        """From a models-file section's checked options (`path` may start with ~)."""
+        return cls(LocalCheckpoint(**{**options, "path": Path(options["path"]).expanduser()}))
+
     def __init__(self, checkpoint: LocalCheckpoint) -> None:
         if not (checkpoint.path / "config.json").is_file():
             raise UserError(f"checkpoint directory {checkpoint.path} has no config.json")
@@ -106,6 +111,11 @@ class QwenVL:
 class TransformersPointer(PointingModel):
     name = "transformers"
     convention = Convention.ABSOLUTE.value  # replies are converted before they leave
+    OPTIONS = LocalCheckpoint
+
+    @classmethod
+    def from_config(cls, options, *, prompts, embedder_factory) -> TransformersPointer:
+        return cls(QwenVL.from_options(options), prompts)
 
     def __init__(self, model: QwenVL, prompts: Prompts | None = None) -> None:
         self.qwen = model
@@ -132,6 +142,12 @@ class TransformersPointer(PointingModel):
 
 class TransformersReasoner(ChatReasoner):
     """The chat reasoner on a local checkpoint."""
+
+    OPTIONS = LocalCheckpoint
+
+    @classmethod
+    def from_config(cls, options, *, prompts, embedder_factory) -> TransformersReasoner:
+        return cls(QwenVL.from_options(options), prompts)
 
     def __init__(self, model: QwenVL, prompts: Prompts | None = None) -> None:
         super().__init__(model, prompts, name=f"transformers:{model.checkpoint.path.name}")

@@ -10,6 +10,7 @@ never runs a behaviour and holds no blackboard values: Groot2 sees statuses only
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import py_trees
@@ -18,6 +19,10 @@ from nava3_bt.errors import UserError
 from nava3_bt.visualisation.tree_catalogue import walk
 from nava3_bt.visualisation.tree_export import btcpp_tag, btcpp_xml, is_custom
 
+# BT.CPP's publisher sets its "serving" flag in its server thread, not in its constructor:
+# destroyed before that thread ran, it waits for it forever. Threads start in microseconds;
+# close() lets a publisher live at least this long.
+PUBLISHER_START_S = 0.2
 DEFAULT_PORT = 1667  # BT.CPP's Groot2Publisher default; Groot2 connects there unless told
 INSTALL_HINT = "pip install behaviortreepy (or pip install -e '.[dev]')"
 
@@ -88,6 +93,7 @@ class Groot2Mirror:
             raise RuntimeError(f"BT.CPP refused the mirror tree: {error}") from error
         try:
             self._publisher = bt.Groot2Publisher(self._tree, port)
+            self._started = time.monotonic()
         except RuntimeError as error:
             raise UserError(
                 f"cannot publish for Groot2 on port {port} (and {port + 1}): {error}"
@@ -134,6 +140,7 @@ class Groot2Mirror:
         """Stop the publisher (its thread and sockets) and free the port."""
         publisher, self._publisher = getattr(self, "_publisher", None), None
         if publisher is not None:
+            time.sleep(max(0.0, self._started + PUBLISHER_START_S - time.monotonic()))
             del publisher  # the binding's destructor joins the server thread, unbinds
 
     def __enter__(self) -> Groot2Mirror:

@@ -10,8 +10,8 @@ from typing import TextIO
 
 import py_trees
 
-from nava3_bt.blackboard import NAMESPACE
-from nava3_bt.mission_context import MissionContext
+from nava3_bt.blackboard import mission_value
+from nava3_bt.mission.context import MissionContext
 from nava3_bt.visualisation.tree_text import render
 
 CLEAR = "\x1b[H\x1b[2J"
@@ -19,11 +19,7 @@ CLEAR = "\x1b[H\x1b[2J"
 
 def key_values(context: MissionContext) -> list[str]:
     """The blackboard values a person watching wants: target, region, waypoint, points, pose."""
-    storage = py_trees.blackboard.Blackboard.storage
-
-    def get(key: str):
-        return storage.get(f"{NAMESPACE}/{key}")
-
+    get = mission_value
     goal, region, waypoint = get("goal"), get("region"), get("waypoint")
     detection, target = get("detection"), get("target_position")
     pose = context.base.pose()

@@ -6,9 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import py_trees
 
-from nava3_bt.blackboard import NAMESPACE
+from nava3_bt.blackboard import mission_value
 from nava3_bt.errors import UserError
 
 
@@ -41,8 +40,7 @@ class RerunLogger:
             self._trajectory.append([pose.x, pose.y, 0.0])
             stream.log("world/robot", rr.Points3D([[pose.x, pose.y, 0.0]], radii=0.15))
             stream.log("world/trajectory", rr.LineStrips3D([self._trajectory]))
-        storage = py_trees.blackboard.Blackboard.storage
-        scan = storage.get(f"{NAMESPACE}/scan")
+        scan = mission_value("scan")
         if scan is not None and scan is not self._last_scan:
             self._last_scan = scan
             for index, view in enumerate(scan):
@@ -51,14 +49,14 @@ class RerunLogger:
                     f"camera/view_{index}/depth",
                     rr.DepthImage(np.nan_to_num(view.frame.depth), meter=1.0),
                 )
-        detection = storage.get(f"{NAMESPACE}/detection")
+        detection = mission_value("detection")
         if detection is not None and detection is not self._last_detection:
             self._last_detection = detection
             stream.log(
                 f"camera/view_{detection.view_index}/points",
                 rr.Points2D(list(detection.points), radii=5.0),
             )
-        target = storage.get(f"{NAMESPACE}/target_position")
+        target = mission_value("target_position")
         if target is not None:
             stream.log("world/target", rr.Points3D([[target[0], target[1], 0.0]], radii=0.2))
 

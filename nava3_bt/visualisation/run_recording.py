@@ -21,9 +21,9 @@ import cv2
 import numpy as np
 import py_trees
 
-from nava3_bt.blackboard import KEYS, NAMESPACE
+from nava3_bt.blackboard import KEYS, mission_value
 from nava3_bt.errors import UserError
-from nava3_bt.mission_context import MissionContext
+from nava3_bt.mission.context import MissionContext
 from nava3_bt.visualisation.tree_catalogue import walk
 
 
@@ -134,10 +134,9 @@ class RunRecorder:
         changed_status = {k: v for k, v in statuses.items() if self._statuses.get(k) != v}
         changed_messages = {k: v for k, v in messages.items() if self._messages.get(k, "") != v}
         self._statuses, self._messages = statuses, messages
-        storage = py_trees.blackboard.Blackboard.storage
         changed_keys = {}
         for spec in KEYS:
-            value = storage.get(f"{NAMESPACE}/{spec.name}")
+            value = mission_value(spec.name)
             marker = _fingerprint(value)
             if self._blackboard.get(spec.name) != marker:
                 self._blackboard[spec.name] = marker

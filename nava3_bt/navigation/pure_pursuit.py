@@ -6,7 +6,7 @@ import itertools
 import math
 from dataclasses import dataclass
 
-from nava3_bt.drivers.base import Pose2D, wrap_angle
+from nava3_bt.frames import Pose2D, wrap_angle
 
 Point2 = tuple[float, float]
 

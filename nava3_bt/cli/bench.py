@@ -9,8 +9,9 @@ import sys
 from pathlib import Path
 
 from nava3_bt.bench.task_file import builtin_suite_for, load_suite
+from nava3_bt.cli.arguments import add_models_argument, add_seed_argument, add_world_argument
 from nava3_bt.errors import UserError
-from nava3_bt.mission_context import MissionSettings
+from nava3_bt.mission.context import MissionSettings
 from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
 from nava3_bt.trees.variants import VARIANTS
 
@@ -32,12 +33,7 @@ def add_bench_command(subparsers: argparse._SubParsersAction) -> None:
         " SIMULATED (ground-truth masks). `nava3 bench compare DIR ...` puts runs in one table."
         " Task file format: docs/bench.md.",
     )
-    bench.add_argument(
-        "--world",
-        default="office",
-        metavar="WORLD",
-        help="world of tasks that name none (default office)",
-    )
+    add_world_argument(bench, help="world of tasks that name none (default office)")
     bench.add_argument(
         "--tasks",
         default=None,
@@ -71,16 +67,8 @@ def add_bench_command(subparsers: argparse._SubParsersAction) -> None:
     bench.add_argument(
         "--pointer", nargs="+", default=[None], choices=POINTERS, help="pointer backends to sweep"
     )
-    bench.add_argument(
-        "--models",
-        type=Path,
-        default=None,
-        metavar="FILE",
-        help="models file for HTTP/local backends",
-    )
-    bench.add_argument(
-        "--seed", type=int, default=0, help="base seed of the start conditions (default 0)"
-    )
+    add_models_argument(bench, help="models file for HTTP/local backends")
+    add_seed_argument(bench, help="base seed of the start conditions (default 0)")
     bench.add_argument(
         "--timeout",
         type=float,

@@ -9,7 +9,6 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import yaml
 
 from nava3_bt.errors import MapError, UserError
 from nava3_bt.mapping.annotate import annotate_global_view
@@ -163,17 +162,11 @@ def map_build(args: argparse.Namespace) -> int:
 
 
 def map_show(args: argparse.Namespace) -> int:
-    _grid, meta = read_map_directory(args.mapdir)
-    ours = meta.get("nava3", {})
-    image = cv2.imread(str(args.mapdir / ours.get("annotated", "annotated.png")))
-    if image is None:
-        raise MapError(f"{args.mapdir}: no annotated view to show")
-    resolution = float(ours.get("image_resolution", meta["resolution"]))
-    origin = ours.get("image_origin", meta["origin"][:2])
-    frame = GridFrame(
-        float(origin[0]), float(origin[1]), resolution, image.shape[1], image.shape[0]
+    bundle = read_map_directory(args.mapdir)
+    frame = bundle.image_frame
+    drawn = draw_coordinate_grid(
+        cv2.cvtColor(bundle.annotated, cv2.COLOR_RGB2BGR), frame, args.spacing
     )
-    drawn = draw_coordinate_grid(image, frame, args.spacing)
     out = args.out or args.mapdir / "annotated_grid.png"
     if not cv2.imwrite(str(out), drawn):
         raise MapError(f"cannot write {out}")
@@ -181,11 +174,9 @@ def map_show(args: argparse.Namespace) -> int:
     print(
         f"{out}: map frame x {x0:.2f}..{x1:.2f} m, y {y0:.2f}..{y1:.2f} m; grid every {args.spacing:g} m"
     )
-    if meta.get("nava3", {}).get("regions"):
-        regions_path = args.mapdir / ours["regions"]
-        if regions_path.exists():
-            rooms = (yaml.safe_load(regions_path.read_text()) or {}).get("rooms", [])
-            print(f"regions: {', '.join(r['label'] for r in rooms) or 'none'}")
+    rooms = [r.label for r in bundle.regions if r.level == "room"]
+    if rooms:
+        print(f"regions: {', '.join(rooms)}")
     return 0
 
 

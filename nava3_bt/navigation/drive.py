@@ -12,9 +12,10 @@ from dataclasses import dataclass
 import py_trees
 
 from nava3_bt.clock import Clock
-from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState, Pose2D
-from nava3_bt.path_following import PurePursuit
-from nava3_bt.planning import GridPlanner
+from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
+from nava3_bt.frames import Pose2D
+from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.workers import WorkerCall, WorkerPool
 
 Status = py_trees.common.Status

@@ -1,4 +1,4 @@
-"""The `nava3` command line."""
+"""The `nava3` command line: one module per command, shared arguments in `arguments`."""
 
 from __future__ import annotations
 
@@ -6,16 +6,16 @@ import argparse
 import sys
 
 from nava3_bt import __version__
-from nava3_bt.bench.bench_command import add_bench_command
+from nava3_bt.cli.bench import add_bench_command
+from nava3_bt.cli.map import add_map_commands
+from nava3_bt.cli.point import add_point_command
+from nava3_bt.cli.reason import add_reason_command
+from nava3_bt.cli.replay import add_replay_command
+from nava3_bt.cli.robots import add_robots_command
+from nava3_bt.cli.run import add_run_command
+from nava3_bt.cli.sim import add_sim_commands
+from nava3_bt.cli.tree import add_tree_command
 from nava3_bt.errors import UserError
-from nava3_bt.mapping.map_command import add_map_commands
-from nava3_bt.point_command import add_point_command
-from nava3_bt.reason_command import add_reason_command
-from nava3_bt.robots_command import add_robots_command
-from nava3_bt.run_command import add_run_command
-from nava3_bt.sim_commands import add_sim_commands
-from nava3_bt.visualisation.replay_command import add_replay_command
-from nava3_bt.visualisation.tree_command import add_tree_command
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -51,7 +51,3 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("nava3: interrupted", file=sys.stderr)
         return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -9,10 +9,9 @@ from pathlib import Path
 
 import numpy as np
 
-from nava3_bt.drivers.base import Pose2D
-from nava3_bt.drivers.camera import CameraIntrinsics
+from nava3_bt.cli.arguments import add_seed_argument, add_world_argument, parse_pose
 from nava3_bt.errors import UserError
-from nava3_bt.frames import CameraMount, world_from_base
+from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D, world_from_base
 from nava3_bt.images import colorize_depth, colorize_instances, write_rgb
 from nava3_bt.mapping.map_directory import write_map_directory
 from nava3_bt.sim_stubs.world import World
@@ -34,7 +33,7 @@ def add_sim_commands(subparsers: argparse._SubParsersAction) -> None:
         description="Render one RGB-D view (plus instance ids) of a world from a robot pose and write "
         "rgb.png, depth.png (colourised), instances.png and frame.json to --out.",
     )
-    _world_argument(render)
+    add_world_argument(render)
     render.add_argument(
         "--pose",
         required=True,
@@ -89,7 +88,7 @@ def add_sim_commands(subparsers: argparse._SubParsersAction) -> None:
     render.add_argument(
         "--depth-noise", action="store_true", help="add D435-like depth noise and dropouts"
     )
-    render.add_argument("--seed", type=int, default=0, help="seed of the depth noise (default 0)")
+    add_seed_argument(render, help="seed of the depth noise (default 0)")
     render.set_defaults(handler=render_command)
 
     map_cmd = commands.add_parser(
@@ -98,7 +97,7 @@ def add_sim_commands(subparsers: argparse._SubParsersAction) -> None:
         description="Write map.yaml, occupancy.npy, occupancy.png, topdown.png, annotated.png and regions.yaml "
         "for a world (format: docs/map-directory.md).",
     )
-    _world_argument(map_cmd)
+    add_world_argument(map_cmd)
     map_cmd.add_argument(
         "--out", required=True, type=Path, metavar="DIR", help="output map directory (created)"
     )
@@ -127,29 +126,6 @@ def add_sim_commands(subparsers: argparse._SubParsersAction) -> None:
 
     worlds = commands.add_parser("worlds", help="list the worlds you can pass to --world")
     worlds.set_defaults(handler=worlds_command)
-
-
-def _world_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--world",
-        default="office",
-        metavar="WORLD",
-        help="built-in world name (default office), ithor:FloorPlanN, or a world .yaml file",
-    )
-
-
-def parse_pose(text: str) -> Pose2D:
-    """argparse type for X,Y,YAW with yaw in degrees."""
-    parts = text.split(",")
-    try:
-        x, y, yaw = (float(p) for p in parts)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected X,Y,YAW (three numbers), got {text!r}"
-        ) from None
-    if not all(math.isfinite(v) for v in (x, y, yaw)):
-        raise argparse.ArgumentTypeError(f"pose values must be finite, got {text!r}")
-    return Pose2D(x, y, math.radians(yaw))
 
 
 def _load(name: str) -> World:

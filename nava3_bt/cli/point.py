@@ -9,8 +9,10 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from nava3_bt.drivers.camera import CameraIntrinsics, RGBDFrame
+from nava3_bt.cli.arguments import add_models_argument
+from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
+from nava3_bt.frames import CameraIntrinsics
 from nava3_bt.models.point_parsing import PointParseError, parse_points
 from nava3_bt.models.registry import POINTERS, build_pointer, load_models_file
 
@@ -35,9 +37,7 @@ def add_point_command(subparsers: argparse._SubParsersAction) -> None:
         default=None,
         help="backend (default: the models file's)",
     )
-    point.add_argument(
-        "--models", type=Path, default=None, metavar="FILE", help="models file (docs/models.md)"
-    )
+    add_models_argument(point, help="models file (docs/models.md)")
     point.add_argument(
         "--out",
         type=Path,

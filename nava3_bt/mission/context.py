@@ -11,7 +11,7 @@ from nava3_bt.drivers.base import Base
 from nava3_bt.drivers.camera import Camera
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
-from nava3_bt.planning import GridPlanner
+from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.workers import WorkerPool
 
 

@@ -1,0 +1,1 @@
+"""Mission assembly: the context the leaves share, the runner, the simulated and robot front-ends."""

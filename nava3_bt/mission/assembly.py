@@ -1,0 +1,243 @@
+"""One mission assembly for simulation and robots: context, tree, runner, workers, teardown.
+
+The front-ends (`mission.sim`, `mission.robot`) supply what differs between them: where
+the base, camera, clock and map come from, how the mission is scored and what to close.
+Everything else is built here once, so a robot run is the simulated run with other drivers
+and every observer (live view, recorder, report, rerun) works on both.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import py_trees
+
+from nava3_bt.blackboard import mission_value, reset_mission_state
+from nava3_bt.clock import Clock
+from nava3_bt.drivers.base import Base
+from nava3_bt.drivers.camera import Camera
+from nava3_bt.drivers.robot_profile import RobotProfile
+from nava3_bt.errors import UserError
+from nava3_bt.frames import Pose2D
+from nava3_bt.mapping.map_directory import MapBundle
+from nava3_bt.mission.context import MissionContext, MissionSettings
+from nava3_bt.mission.report import MissionReport, pose_list
+from nava3_bt.mission.runner import MissionRunner, RunOutcome, TickObserver
+from nava3_bt.models.interfaces import PointingModel, ReasoningModel, RegionOption
+from nava3_bt.models.registry import build_reasoner
+from nava3_bt.models.sentence_embeddings import shared_embedder
+from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.trees.nava3_tree import create_nava3_tree
+from nava3_bt.trees.variants import VARIANTS, global_inputs
+from nava3_bt.workers import WorkerPool
+
+# Ranges for the numbers a user gives a mission (CLI flags); checked before anything opens.
+RATE_HZ = (1.0, 200.0)
+VIEWS = (1, 72)
+WAYPOINTS_PER_REGION = (1, 100)
+
+
+def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
+    """The tick rate and mission settings are usable: one line naming the flag if not."""
+
+    def within(flag: str, value: float, low: float, high: float) -> None:
+        if not (math.isfinite(value) and low <= value <= high):
+            raise UserError(f"{flag} must be between {low:g} and {high:g}, got {value:g}")
+
+    within("--rate", rate_hz, *RATE_HZ)
+    within("--views", settings.views_per_scan, *VIEWS)
+    within("--waypoints-per-region", settings.waypoints_per_region, *WAYPOINTS_PER_REGION)
+    if not (math.isfinite(settings.mission_timeout) and settings.mission_timeout > 0):
+        raise UserError(
+            f"--timeout must be a positive number of seconds, got {settings.mission_timeout:g}"
+        )
+
+
+def perception_note(pointer: PointingModel) -> str:
+    """How reports name the perception: the one place that asks whether it is simulated."""
+    if pointer.simulated:
+        return "SIMULATED perception: the pointer reads the simulator's ground-truth instance masks"
+    return pointer.name
+
+
+@dataclass(frozen=True, kw_only=True)
+class MissionConfig:
+    """What every mission is given, in simulation or on a robot; front-ends extend it."""
+
+    instruction: str
+    variant: str = "full"
+    reasoner: str | None = None  # backend name; None: the models file's, else offline
+    pointer: str | None = None  # backend name; None: the models file's, else sim perception
+    models: dict[str, Any] = field(default_factory=dict)  # the models file's content
+    rate_hz: float = 20.0
+    settings: MissionSettings = field(default_factory=MissionSettings)
+    seed: int = 0  # waypoints; in simulation also the start pose and sensor noise
+
+    def check(self) -> None:
+        """Usable values, one line naming the problem if not: before anything loads or opens."""
+        if not self.instruction.strip():
+            raise UserError(
+                "the instruction is empty: say what you need, e.g. --instruction 'I want a cup of coffee'"
+            )
+        if self.variant not in VARIANTS:
+            raise UserError(
+                f"unknown tree variant {self.variant!r}: use one of {', '.join(VARIANTS)}"
+            )
+        check_run_values(self.rate_hz, self.settings)
+
+    def build_reasoner(self) -> ReasoningModel:
+        return build_reasoner(self.reasoner, self.models, shared_embedder)
+
+
+@dataclass(frozen=True)
+class MissionParts:
+    """What a front-end hands the assembly besides its config."""
+
+    base: Base
+    camera: Camera
+    clock: Clock
+    map: MapBundle
+    planner: GridPlanner
+    reasoner: ReasoningModel
+    pointer: PointingModel
+    model_latency: float = 0.0
+    sim_step: Callable[[float], None] | None = None  # lock-step simulation; None: wall time
+
+
+class PathLength:
+    """Distance along the base's own pose estimate (a robot has no ground truth)."""
+
+    def __init__(self, base: Base) -> None:
+        self.base = base
+        self.metres = 0.0
+        self._last: Pose2D | None = None
+
+    def on_tick(self, tick: int) -> None:
+        pose = self.base.pose()
+        if self._last is not None:
+            self.metres += self._last.distance_to(pose)
+        self._last = pose
+
+
+class Mission(abc.ABC):
+    """An assembled mission. Front-ends set `config` (checked), `profile`, `place` and
+    `start`, then call `_assemble`; `run` ticks the tree to its end and always calls `close`."""
+
+    profile: RobotProfile
+    place: str  # the world's name, or the MAPDIR
+    start: Pose2D
+    simulated: bool
+    map: MapBundle
+
+    config: MissionConfig
+
+    def _assemble(self, parts: MissionParts) -> None:
+        config = self.config
+        self.parts = parts
+        self.map = parts.map
+        regions = [RegionOption(r.label, r.level, r.polygon, r.room) for r in parts.map.regions]
+        inputs = global_inputs(config.variant, regions, parts.map.annotated, parts.map.topdown)
+        settings = config.settings
+        if inputs.waypoints_per_region is not None:
+            settings = dataclasses.replace(
+                settings, waypoints_per_region=inputs.waypoints_per_region
+            )
+        self.models = WorkerPool(name="models", latency=parts.model_latency)
+        self.compute = WorkerPool(name="compute")
+        self.context = MissionContext(
+            base=parts.base,
+            camera=parts.camera,
+            reasoner=parts.reasoner,
+            pointer=parts.pointer,
+            models=self.models,
+            compute=self.compute,
+            clock=parts.clock,
+            grid=parts.map.grid,
+            planner=parts.planner,
+            regions=inputs.regions,
+            global_view=inputs.global_view,
+            topdown=parts.map.topdown,
+            topdown_frame=parts.map.image_frame,
+            settings=settings,
+            rng=np.random.default_rng(config.seed),
+        )
+        py_trees.blackboard.Blackboard.clear()
+        self.root = create_nava3_tree(self.context)
+        reset_mission_state(config.instruction)
+        self._trail = PathLength(parts.base)
+
+    def run(
+        self,
+        visitors: Sequence[py_trees.visitors.VisitorBase] = (),
+        observers: Sequence[TickObserver] = (),
+    ) -> MissionReport:
+        try:
+            runner = MissionRunner(
+                root=self.root,
+                base=self.parts.base,
+                clock=self.parts.clock,
+                rate_hz=self.config.rate_hz,
+                sim_step=self.parts.sim_step,
+                workers=(self.models,),
+                compute=(self.compute,),
+                visitors=list(visitors),
+                observers=[self._trail, *observers],
+            )
+            outcome = runner.run()
+        finally:
+            self.models.shutdown()
+            self.compute.shutdown()
+            self.close()
+        return self.report(outcome)
+
+    @abc.abstractmethod
+    def close(self) -> None:
+        """Leave the base stopped and the drivers closed (every exit path calls it)."""
+
+    def final_pose(self) -> Pose2D:
+        return self.parts.base.pose()
+
+    def path_length(self) -> float:
+        return self._trail.metres
+
+    def goal_polygon(self, report: MissionReport) -> list[list[float]] | None:
+        """The true outline of the goal, for drawing (simulation only)."""
+        return None
+
+    def report(self, outcome: RunOutcome) -> MissionReport:
+        goal = mission_value("goal")
+        target = mission_value("target_position")
+        reason = mission_value("failure_reason") if outcome.status != "success" else ""
+        return MissionReport(
+            success=outcome.status == "success",
+            outcome=outcome.status,
+            failure_reason="interrupted" if outcome.status == "interrupted" else reason,
+            instruction=self.config.instruction,
+            world=self.place,
+            variant=self.config.variant,
+            robot=self.profile.name,
+            driver=self.profile.driver,
+            simulated=self.simulated,
+            target_object=goal.target_object if goal else None,
+            query=goal.query if goal else None,
+            rationale=goal.rationale if goal else "",
+            target_position=[round(float(c), 3) for c in target] if target else None,
+            regions_visited=list(mission_value("regions_visited")),
+            start=pose_list(self.start),
+            final_pose=pose_list(self.final_pose()),
+            path_length_m=round(self.path_length(), 3),
+            ticks=outcome.ticks,
+            tick_p50_ms=round(outcome.tick_ms(0.5), 3),
+            tick_p99_ms=round(outcome.tick_ms(0.99), 3),
+            tick_max_ms=round(outcome.tick_max_ms, 3),
+            wall_time_s=round(outcome.wall_time, 3),
+            mission_time_s=round(outcome.mission_time, 2),
+            model_calls=len(self.models.records),
+            perception=perception_note(self.context.pointer),
+        )

@@ -1,0 +1,1 @@
+"""Navigation: path following with recoveries, the grid planner, pure pursuit."""
