@@ -6,8 +6,10 @@ map, regions, planner, tree, CLI views and recordings are exactly the robot path
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import shutil
+import socket
 import subprocess
 from pathlib import Path
 
@@ -32,6 +34,7 @@ from nava3_bt.visualisation.run_recording import read_recording
 
 START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
 TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short mission: real time costs test time
+GROOT2_PORT = 17781
 
 
 @pytest.fixture(scope="module")
@@ -140,11 +143,19 @@ def test_every_recorder_works_on_the_robot_path(office_map: Path, tmp_path: Path
         assert verified.returncode == 0, verified.stderr[-1000:]
 
 
-def test_the_live_view_works_on_the_robot_path(office_map: Path, capsys) -> None:
-    assert _cli_robot_run(office_map, "--view", "live") == 0
+def test_the_live_view_and_groot2_work_on_the_robot_path(office_map: Path, capsys) -> None:
+    flags = ["--view", "live"]
+    groot2 = importlib.util.find_spec("behaviortreepy") is not None
+    if groot2:
+        flags += ["--groot2", str(GROOT2_PORT)]
+    assert _cli_robot_run(office_map, *flags) == 0
     out = capsys.readouterr().out
     assert "\x1b[H\x1b[2J" in out and "NavA3" in out and "realman-can" in out
     assert "SUCCESS: 'I want a cup of coffee'" in out
+    if groot2:  # the publisher is closed after the run: its ports are free again
+        for port in (GROOT2_PORT, GROOT2_PORT + 1):
+            with socket.socket() as probe:
+                probe.bind(("127.0.0.1", port))
 
 
 @pytest.mark.parametrize(

@@ -12,6 +12,7 @@ import math
 import os
 import sys
 from pathlib import Path
+from typing import Protocol, runtime_checkable
 
 from nava3_bt.cli.arguments import (
     add_models_argument,
@@ -25,6 +26,14 @@ from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.report import MissionReport
 from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
 from nava3_bt.trees.variants import VARIANTS
+
+
+@runtime_checkable
+class Closing(Protocol):
+    """An observer that holds something open (a publisher) until the run ends."""
+
+    def close(self) -> None: ...
+
 
 # Flags that describe the simulated world; a robot run refuses them (dest -> flag).
 SIM_ONLY_FLAGS = {
@@ -175,6 +184,16 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         metavar="FILE.rrd",
         help="also log poses, frames, points and the map to a rerun recording (extra .[rerun])",
     )
+    run.add_argument(
+        "--groot2",
+        type=int,
+        nargs="?",
+        const=1667,  # BT.CPP's Groot2Publisher default, where Groot2 connects
+        default=None,
+        metavar="PORT",
+        help="serve the running tree to Groot2 through BT.CPP's Groot2Publisher on PORT and"
+        " PORT+1 (default 1667; needs behaviortreepy: pip install -e '.[dev]'; docs/debugging.md)",
+    )
     run.set_defaults(handler=run_command)
 
 
@@ -211,7 +230,12 @@ def run_mission(args: argparse.Namespace, mission: Mission) -> int:
         raise
     if view != "quiet":
         _header(args, mission)
-    report = mission.run(visitors=visitors, observers=observers)
+    try:
+        report = mission.run(visitors=visitors, observers=observers)
+    finally:
+        for observer in observers:
+            if isinstance(observer, Closing):
+                observer.close()
     if recorder is not None:
         recorder.finish(report.as_dict())
         if args.record:
@@ -296,6 +320,15 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
 
         rerun_log = RerunLogger(args.rerun, mission=mission)
         observers.append(rerun_log)
+    # Last: a publisher opened here is closed by run_mission, and nothing after it can fail.
+    if args.groot2 is not None:
+        if not 0 < args.groot2 < 65535:
+            raise UserError(
+                f"--groot2 {args.groot2}: a port from 1 to 65534 (it also binds PORT+1)"
+            )
+        from nava3_bt.visualisation.groot2_mirror import Groot2Mirror
+
+        observers.append(Groot2Mirror(root=mission.root, port=args.groot2))
     return visitors, observers, recorder, rerun_log
 
 
