@@ -23,9 +23,11 @@ BASE_DRIVERS: dict[str, tuple[str, str]] = {
     "realman-can": ("nava3_bt.drivers.realman_can", "RealManCanBase"),
     "realman-tcp": ("nava3_bt.drivers.realman_tcp", "RealManTcpBase"),
     "go2": ("nava3_bt.drivers.go2", "Go2Base"),
+    "ros2": ("nava3_bt.drivers.ros2", "Ros2Base"),
 }
 CAMERA_DRIVERS: dict[str, tuple[str, str]] = {
     "realsense": ("nava3_bt.drivers.realsense", "RealSenseCamera"),
+    "ros2": ("nava3_bt.drivers.ros2", "Ros2Camera"),
 }
 
 

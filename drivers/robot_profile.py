@@ -18,6 +18,7 @@ from nava3_bt.drivers.base import ODOM_ORIGIN
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
 from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
+from nava3_bt.ros2.settings import Ros2Settings, parse_ros2_section
 from nava3_bt.yaml_document import (
     DocumentProblem,
     Section,
@@ -75,6 +76,7 @@ class RobotProfile:
     can: dict[str, Any] = field(default_factory=dict)  # python-can Bus keywords
     tcp: dict[str, Any] = field(default_factory=dict)  # host, port
     dds: dict[str, Any] = field(default_factory=dict)  # domain_id, network_interface
+    ros2: Ros2Settings | None = None  # the ros2 driver: domain, topics, QoS, frames
     source: str = ""
 
 
@@ -173,6 +175,7 @@ def _parse(top: Section, source: str) -> RobotProfile:
         can=top.get("can", _mapping, {}),
         tcp=top.get("tcp", _connection({"host": str, "port": int}), {}),
         dds=top.get("dds", _connection({"domain_id": int, "network_interface": str}), {}),
+        ros2=top.get("ros2", parse_ros2_section, None),
         source=source,
     )
     top.done()

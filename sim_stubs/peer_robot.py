@@ -22,6 +22,7 @@ from nava3_bt.sim_stubs.simulator import Simulator
 
 SIM_DDS_DOMAIN = 73  # never a real robot's default domain (0)
 SIM_DDS_INTERFACE = "lo"
+SIM_ROS2_DOMAIN = 74  # the simulated ROS 2 robot: neither ROS default (0) nor the Go2 peer
 _channel_numbers = itertools.count()
 
 
@@ -78,6 +79,14 @@ class PeerRobot:
             self.peer = ChassisTcpPeer(base=sim.base, lock=lock, planner=planner)
             host, port = self.peer.address
             return open_base(profile, host=host, port=port)
+        if profile.driver == "ros2":
+            from nava3_bt.drivers.ros2 import settings_of
+            from nava3_bt.sim_stubs.ros2_peer import Ros2RobotPeer
+
+            # Its own domain on loopback; map -> odom on tf places odometry in the map.
+            settings = settings_of(profile).with_domain(SIM_ROS2_DOMAIN, SIM_DDS_INTERFACE)
+            self.peer = Ros2RobotPeer(base=sim.base, lock=lock, settings=settings)
+            return open_base(profile, settings=settings)
         raise UserError(f"no simulated peer for driver {profile.driver!r}")
 
     def _wait_ready(self, timeout: float) -> None:

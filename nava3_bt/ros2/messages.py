@@ -7,9 +7,9 @@ the DDS type `geometry_msgs::msg::dds_::Twist_`, final extensibility, XCDR1 (pla
 rmw_cyclonedds and the Unitree SDK use. tests/test_ros2_messages.py checks every type's
 bytes against rosbags' own CDR serialiser for Humble and Jazzy.
 
-Byte sequences (`uint8[]`, `byte[]`, `int8[]`) are Python `bytes`: on the wire a CDR
-sequence of one-byte elements is the same, and a 640x480 image serialises in one copy
-instead of one struct-pack per pixel.
+Byte sequences (`uint8[]`, `byte[]`, `int8[]`) are declared as ROS declares them but carried
+as Python `bytes`: on the wire a CDR sequence of one-byte elements is the same, and a
+640x480 image serialises in one copy instead of one struct-pack argument per byte.
 """
 
 from __future__ import annotations
@@ -22,8 +22,7 @@ import cyclonedds.idl as idl
 import cyclonedds.idl.annotations as annotate
 import cyclonedds.idl.types as types
 
-DISTROS = ("humble", "jazzy")
-DEFAULT_DISTRO = "humble"
+from nava3_bt.ros2.settings import DEFAULT_DISTRO, DISTROS
 
 # What the executive publishes, subscribes to or records; their fields pull in the rest.
 MESSAGE_TYPES = (
@@ -113,14 +112,20 @@ class MessageTypes:
         defaults: dict[str, Any] = {}
         for field_name, (node, description) in self.store.fielddefs[ros_type][1]:
             annotations[field_name], defaults[field_name] = self._field(node, description)
+        declared = {
+            n: a.sequence if isinstance(a, _ByteSequence) else a for n, a in annotations.items()
+        }
         namespace = idl.IdlMeta.__prepare__(
             ros_type.rsplit("/", 1)[1], (idl.IdlStruct,), typename=dds_type_name(ros_type)
         )
-        namespace["__annotations__"].update(annotations)
+        namespace["__annotations__"].update(declared)
         for field_name, factory in defaults.items():
             namespace[field_name] = dataclasses.field(default_factory=factory)
         cls = idl.IdlMeta(ros_type.rsplit("/", 1)[1], (idl.IdlStruct,), namespace)
         cls = dataclasses.dataclass(annotate.final(cls))
+        byte_fields = [n for n, a in annotations.items() if isinstance(a, _ByteSequence)]
+        if byte_fields:
+            _serialise_as_bytes(cls, byte_fields)
         self._classes[ros_type] = cls
         return cls
 
@@ -135,12 +140,31 @@ class MessageTypes:
             return cls, cls
         element, length = description
         if element[0] == _BASE_NODE and element[1][0] in _ONE_BYTE and node == _SEQUENCE_NODE:
-            return bytes, bytes
+            return _ByteSequence(_BASE[element[1][0]]), bytes
         inner, inner_default = self._field(*element)
         if node == _ARRAY_NODE:
             return types.array[inner, length], lambda: [inner_default() for _ in range(length)]
         bound = length or None
         return types.sequence[inner, bound] if bound else types.sequence[inner], list
+
+
+class _ByteSequence:
+    """Marks a one-byte sequence field: declared `sequence<uint8>` (what ROS declares, so the
+    XTypes type object matches), carried as `bytes`."""
+
+    def __init__(self, element: Any) -> None:
+        self.sequence = types.sequence[element]
+
+
+def _serialise_as_bytes(cls: type[idl.IdlStruct], fields: list[str]) -> None:
+    """Swap cyclonedds' per-element machine for its bytes machine on `fields`: the same CDR
+    (uint32 length, then the bytes), one copy instead of a struct.pack argument per byte."""
+    from cyclonedds.idl._machinery import BytesMachine
+
+    cls.__idl__.populate()
+    for machine in (cls.__idl__.v1_machine, cls.__idl__.v2_machine):
+        for name in fields:
+            machine.members_machines[name] = BytesMachine()
 
 
 @cache
