@@ -1,31 +1,50 @@
 """SIMULATED PERCEPTION: a Pointing-VLM stand-in that reads the simulator's instance image.
 
-It is ground truth, usable only in simulation: it resolves the query's object category
-and spatial qualifier against the instances actually visible in the frame, then answers
-with 5-8 points inside the chosen instance, as model text in the NavA3/RoboPoint tuple
-format, so that the same parser real models use reads it.
+Usable only in simulation: it resolves the query's object category and spatial qualifier
+against the instances visible in the frame, then answers with 5-8 points inside the chosen
+instance, as model text in the NavA3/RoboPoint tuple format, so that the same parser real
+models use reads it.
+
+What it may use (docs/sim-perception.md): the frame (instance image, depth, intrinsics,
+camera mount, the robot's own pose estimate stamped on it) and the robot's own map regions.
+It never reads the world: no true positions, no instances out of view. An optional
+`PerceptionCondition` adds a published-accuracy error model on top.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 from shapely.geometry import Point, Polygon
 
 from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import transform_points, world_from_base
+from nava3_bt.mapping.annotate import LabelledRegion
 from nava3_bt.models.instruction_text import SPATIAL, content_tokens
 from nava3_bt.models.interfaces import LocalView, PointingModel
 from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.point_parsing import format_points
 from nava3_bt.models.sentence_embeddings import SentenceEmbedder
+from nava3_bt.sim_stubs.conditions import PerceptionCondition
 from nava3_bt.sim_stubs.scene import SceneGeometry
-from nava3_bt.sim_stubs.world import World
 
 MIN_PIXELS = 40  # an instance smaller than this in the image is not "seen"
-NEAR_DISTANCE = 1.5  # m: "by the window", "next to the sofa"
+NEAR_DISTANCE = 1.5  # m on the floor: "by the window", "next to the sofa"
 CATEGORY_SIMILARITY = 0.7  # embedding cosine above which a category is taken for the query
+
+
+@dataclass(frozen=True)
+class Sighting:
+    """One instance as this frame shows it: the only facts about it the pointer has."""
+
+    index: int
+    pixels: int
+    base_xyz: np.ndarray | None  # median of its valid-depth points, base frame; None: no depth
+    distance: float  # median depth, m (inf when no pixel has depth)
 
 
 class SimPointer(PointingModel):
@@ -35,28 +54,38 @@ class SimPointer(PointingModel):
 
     def __init__(
         self,
-        world: World,
         geometry: SceneGeometry,
+        *,
+        robot_regions: Sequence[LabelledRegion] = (),
         seed: int = 0,
         embedder: SentenceEmbedder | None = None,
+        perception: PerceptionCondition | None = None,
     ) -> None:
-        self.world = world
-        self.geometry = geometry
+        """`geometry` only names the category behind each instance-image value (what a
+        detector recognises); `robot_regions` are the robot's map regions, never the world's."""
+        # Only the index -> category table is kept: the geometry also holds the world.
+        self._categories = tuple(instance.category for instance in geometry.instances)
+        self.robot_regions = tuple(robot_regions)
         self.embedder = embedder  # resolves categories the knowledge base does not name
+        self.perception = perception if perception is not None else PerceptionCondition()
+        if self.perception.confusion_rate > 0 and embedder is None:
+            raise ValueError("a perception condition with confusion needs the name embedder")
         self._rng = np.random.default_rng(seed)
+        self._embeddings: dict[str, np.ndarray] = {}
 
     def point(self, frame: RGBDFrame, query: str) -> str:
         if frame.instance_ids is None:
             raise ValueError("sim perception needs the simulator's instance image")
         object_text, qualifier = split_query(query)
-        visible, pixels = np.unique(frame.instance_ids, return_counts=True)
-        seen = [int(i) for i, n in zip(visible, pixels, strict=True) if i != 0 and n >= MIN_PIXELS]
-        candidates = [i for i in seen if self._is_category(i, object_text)]
-        candidates = self._apply_qualifier(candidates, qualifier, frame)
-        if not candidates:
+        seen = _sightings(frame)
+        candidates = [s for s in seen if self._matches_text(self._categories[s.index], object_text)]
+        candidates = self._apply_qualifier(candidates, qualifier, frame, seen)
+        chosen = max(candidates, key=lambda s: s.pixels) if candidates else None
+        if self.perception.active:
+            return self._with_errors(frame, object_text, bool(qualifier), chosen, seen)
+        if chosen is None:
             return "[]"
-        chosen = max(candidates, key=lambda i: int(np.count_nonzero(frame.instance_ids == i)))
-        return format_points(self._points_inside(frame.instance_ids == chosen))
+        return format_points(self._points_inside(frame.instance_ids == chosen.index))
 
     def exploration_point(self, view: LocalView, target: str) -> str:
         """The point of the region farthest from everywhere already visited (frontier-like)."""
@@ -76,49 +105,146 @@ class SimPointer(PointingModel):
                 best, best_score = (col, row), score
         return "[]" if best is None else format_points([best])
 
-    def _is_category(self, index: int, object_text: str) -> bool:
-        return self._matches_text(self.geometry.instance(index).category, object_text)
+    # -- the error model -------------------------------------------------------------------
+
+    def detection_probability(self, pixels: int, distance: float, spatial: bool) -> float:
+        """The perception curve: a maximum, halved at `half_area` pixels and `half_distance`."""
+        p = self.perception
+        probability = p.spatial_max_detection if spatial else p.max_detection
+        if p.half_area > 0:
+            probability *= pixels / (pixels + p.half_area)
+        if p.half_distance > 0:
+            probability /= 1.0 + (distance / p.half_distance) ** 2
+        return probability
+
+    def _with_errors(
+        self,
+        frame: RGBDFrame,
+        object_text: str,
+        spatial: bool,
+        chosen: Sighting | None,
+        seen: list[Sighting],
+    ) -> str:
+        p, rng = self.perception, self._rng
+        if chosen is None:
+            # Not in view: now and then a model points at something anyway.
+            if rng.random() >= p.false_positive_rate:
+                return "[]"
+            if seen:
+                other = seen[int(rng.integers(len(seen)))]
+                points = self._points_inside(frame.instance_ids == other.index)
+            else:
+                height, width = frame.instance_ids.shape
+                count = int(rng.integers(5, 9))
+                points = list(
+                    zip(
+                        rng.uniform(0, width - 1, count),
+                        rng.uniform(0, height - 1, count),
+                        strict=True,
+                    )
+                )
+            return format_points(self._noisy(points, frame))
+        if rng.random() >= self.detection_probability(chosen.pixels, chosen.distance, spatial):
+            return "[]"
+        if p.confusion_rate > 0 and rng.random() < p.confusion_rate:
+            similar = self._similar(object_text, chosen, seen)
+            if similar:
+                chosen = similar[int(rng.integers(len(similar)))]
+        points = self._points_inside(frame.instance_ids == chosen.index)
+        return format_points(self._noisy(points, frame))
+
+    def _similar(self, object_text: str, chosen: Sighting, seen: list[Sighting]) -> list[Sighting]:
+        """Visible instances of other categories whose names embed close to the query's."""
+        query = self._embedding(object_text)
+        wanted = self._categories[chosen.index]
+        return [
+            s
+            for s in seen
+            if (category := self._categories[s.index]) != wanted
+            and not self._matches_text(category, object_text)
+            and float(query @ self._embedding(category)) >= self.perception.confusion_similarity
+        ]
+
+    def _embedding(self, text: str) -> np.ndarray:
+        if text not in self._embeddings:
+            self._embeddings[text] = self.embedder.encode([text])[0]
+        return self._embeddings[text]
+
+    def _noisy(
+        self, points: list[tuple[float, float]], frame: RGBDFrame
+    ) -> list[tuple[float, float]]:
+        sigma = self.perception.pixel_noise
+        if sigma <= 0 or not points:
+            return points
+        height, width = frame.instance_ids.shape
+        shifted = np.asarray(points, dtype=float) + self._rng.normal(0.0, sigma, (len(points), 2))
+        shifted[:, 0] = np.clip(shifted[:, 0], 0.0, width - 1)
+        shifted[:, 1] = np.clip(shifted[:, 1], 0.0, height - 1)
+        return [(float(x), float(y)) for x, y in shifted]
+
+    # -- resolving the query ---------------------------------------------------------------
 
     def _apply_qualifier(
-        self, candidates: list[int], qualifier: str, frame: RGBDFrame
-    ) -> list[int]:
+        self, candidates: list[Sighting], qualifier: str, frame: RGBDFrame, seen: list[Sighting]
+    ) -> list[Sighting]:
         """Keep the candidates that satisfy the query's spatial qualifier."""
         if not qualifier or not candidates:
             return candidates
         place = self._place_named(qualifier)
         if place is not None:
-            return [i for i in candidates if self._located_in(i, place)]
+            if frame.pose is None:
+                return candidates  # without a pose estimate the robot cannot place what it sees
+            return [s for s in candidates if self._located_in(s, place, frame)]
         relation, reference_text = split_relation(qualifier)
-        references = [
-            s for s in self.geometry.instances[1:] if self._matches_text(s.category, reference_text)
-        ]
-        if not references:
-            return candidates  # a reference we cannot resolve constrains nothing
         if relation in CAMERA_RELATIONS:
-            # Left/right and in front of/behind as the camera sees them.
-            in_view = [r.index for r in references if (frame.instance_ids == r.index).any()]
+            # Left/right and in front of/behind as the camera sees them; any pixel counts.
+            visible = np.unique(frame.instance_ids)
+            in_view = [
+                int(i)
+                for i in visible
+                if i != 0 and self._matches_text(self._categories[int(i)], reference_text)
+            ]
             if not in_view:
-                return []
+                return []  # the pointer cannot check a relation to what it does not see
             measure = _column if relation in ("to the left of", "to the right of") else _depth
             reference = float(np.mean([measure(frame, r) for r in in_view]))
             smaller = relation in ("to the left of", "in front of")
-            return [i for i in candidates if (measure(frame, i) < reference) == smaller]
-        ref_centers = [self._center(r.index) for r in references]
+            return [s for s in candidates if (measure(frame, s.index) < reference) == smaller]
+        # Near / by / next to: only references in this frame, distances between projections.
+        references = [
+            s
+            for s in seen
+            if s.base_xyz is not None
+            and self._matches_text(self._categories[s.index], reference_text)
+        ]
         scored = sorted(
-            (min(math.dist(self._center(i), c) for c in ref_centers), i) for i in candidates
+            (min(math.dist(s.base_xyz[:2], r.base_xyz[:2]) for r in references), s.index)
+            for s in candidates
+            if s.base_xyz is not None and references
         )
-        return [i for d, i in scored[:1] if d <= NEAR_DISTANCE]
+        # No reference in view: the relation cannot be checked, so nothing is pointed at.
+        near = {index for distance, index in scored[:1] if distance <= NEAR_DISTANCE}
+        return [s for s in candidates if s.index in near]
 
     def _place_named(self, qualifier: str) -> str | None:
-        """The finest region or area whose label the qualifier contains."""
+        """The finest region of the robot's map whose label the qualifier contains."""
         words = set(content_tokens(qualifier))
-        labels = [r.label for r in self.world.regions()] + [a.label for a in self.world.areas]
         named = [
-            label
-            for label in labels
-            if content_tokens(label) and set(content_tokens(label)) <= words
+            r.label
+            for r in self.robot_regions
+            if content_tokens(r.label) and set(content_tokens(r.label)) <= words
         ]
         return max(named, key=lambda label: len(content_tokens(label))) if named else None
+
+    def _located_in(self, sighting: Sighting, label: str, frame: RGBDFrame) -> bool:
+        """Whether the instance's projection, by the robot's pose estimate, lies in `label`."""
+        if sighting.base_xyz is None:
+            return False
+        x, y, _ = transform_points(world_from_base(frame.pose), sighting.base_xyz)
+        point = Point(float(x), float(y))
+        return any(
+            r.label == label and Polygon(r.polygon).covers(point) for r in self.robot_regions
+        )
 
     def _matches_text(self, category: str, text: str) -> bool:
         """Whether an instance of `category` is what `text` asks for."""
@@ -133,29 +259,6 @@ class SimPointer(PointingModel):
         query, label = self.embedder.encode([text, category])
         return float(query @ label) >= CATEGORY_SIMILARITY
 
-    def _center(self, index: int) -> tuple[float, float]:
-        instance = self.geometry.instance(index)
-        if instance.category == "window":
-            wall_id, _, pane = instance.id.partition("/window")
-            wall = next(w for w in self.world.walls if w.id == wall_id)
-            panes = [b for kind, b in wall.pieces() if kind == "window"]
-            box = panes[int(pane) - 1]
-            return (box.x, box.y)
-        try:
-            solid = self.world.solid(instance.id)
-        except KeyError:
-            return (math.inf, math.inf)
-        return (solid.box.x, solid.box.y)
-
-    def _located_in(self, index: int, label: str) -> bool:
-        x, y = self._center(index)
-        location = self.world.locate(x, y)
-        labels = {
-            location.area.label if location.area else None,
-            location.region.label if location.region else None,
-        }
-        return label in labels
-
     def _points_inside(self, mask: np.ndarray) -> list[tuple[float, float]]:
         # Points well inside the silhouette, as a pointing model trained on boxes gives them.
         interior = ndimage.binary_erosion(mask, iterations=2)
@@ -163,6 +266,29 @@ class SimPointer(PointingModel):
         count = int(self._rng.integers(5, 9))
         picks = self._rng.choice(rows.size, size=min(count, rows.size), replace=False)
         return [(float(cols[k]), float(rows[k])) for k in picks]
+
+
+def _sightings(frame: RGBDFrame) -> list[Sighting]:
+    """The instances seen in the frame (>= MIN_PIXELS), each projected from its own depth."""
+    ids = frame.instance_ids
+    visible, pixels = np.unique(ids, return_counts=True)
+    valid = frame.valid_depth
+    out = []
+    for index, count in zip(visible, pixels, strict=True):
+        if index == 0 or count < MIN_PIXELS:
+            continue
+        rows, cols = np.nonzero((ids == index) & valid)
+        if rows.size == 0:
+            out.append(Sighting(int(index), int(count), None, math.inf))
+            continue
+        z = frame.depth[rows, cols].astype(float)
+        k = frame.intrinsics
+        # The median point resists depth holes and edge pixels that caught the background.
+        optical = np.column_stack(((cols - k.cx) * z / k.fx, (rows - k.cy) * z / k.fy, z))
+        median = np.median(optical, axis=0)
+        base = transform_points(frame.base_from_camera, median)
+        out.append(Sighting(int(index), int(count), base, float(np.median(z))))
+    return out
 
 
 CAMERA_RELATIONS = ("to the left of", "to the right of", "in front of", "behind")
