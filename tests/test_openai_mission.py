@@ -99,7 +99,7 @@ def _mission(server: FakeOpenAI, vlm: GroundTruthVLM, timeout: float = 2.0) -> S
             settings=MissionSettings(mission_timeout=240.0),
         )
     )
-    vlm.pointer = SimPointer(mission.world, mission.sim.geometry)
+    vlm.pointer = SimPointer(mission.sim.geometry)
     vlm.remember(mission.sim.camera)
     server.responder = vlm
     return mission

@@ -60,7 +60,7 @@ class CanRobot:
             config,
             base=self.peer_robot.base,
             camera=self.sim.camera,
-            pointer=SimPointer(self.world, self.sim.geometry, embedder=shared_embedder()),
+            pointer=SimPointer(self.sim.geometry, embedder=shared_embedder()),
         )
 
     def close(self) -> None:
