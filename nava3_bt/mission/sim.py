@@ -95,7 +95,10 @@ class SimMission(Mission):
             config.pointer,
             config.models,
             lambda: SimPointer(
-                self.world, self.sim.geometry, seed=config.seed, embedder=shared_embedder()
+                self.sim.geometry,
+                robot_regions=world_map.regions,
+                seed=config.seed,
+                embedder=shared_embedder(),
             ),
         )
         # A real driver needs the sim on wall time and its protocol peer; `close` stops both.
