@@ -194,6 +194,20 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         help="serve the running tree to Groot2 through BT.CPP's Groot2Publisher on PORT and"
         " PORT+1 (default 1667; needs behaviortreepy: pip install -e '.[dev]'; docs/debugging.md)",
     )
+    run.add_argument(
+        "--record-bag",
+        type=Path,
+        default=None,
+        metavar="DIR",
+        help="also record the run as an MCAP rosbag2 in DIR (path, markers, views, status, odometry,"
+        " cmd_vel) for Foxglove or ros2 bag (extra .[ros2]; docs/ros2.md)",
+    )
+    run.add_argument(
+        "--ros2-publish",
+        action="store_true",
+        help="publish the mission on ROS 2 topics over DDS while it runs (also on with the"
+        " profile's ros2.publish; extra .[ros2]; docs/ros2.md)",
+    )
     run.set_defaults(handler=run_command)
 
 
@@ -320,6 +334,17 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
 
         rerun_log = RerunLogger(args.rerun, mission=mission)
         observers.append(rerun_log)
+    # ROS 2 (docs/ros2.md): closed by run_mission like every observer with close().
+    profile_ros2 = mission.profile.ros2
+    if args.record_bag is not None:
+        from nava3_bt.ros2.bag import BagRecorder
+
+        distro = profile_ros2.distro if profile_ros2 else "humble"
+        observers.append(BagRecorder(args.record_bag, mission=mission, distro=distro))
+    if args.ros2_publish or (profile_ros2 is not None and profile_ros2.publish):
+        from nava3_bt.ros2.publisher import Ros2Publisher, publish_settings
+
+        observers.append(Ros2Publisher(mission=mission, settings=publish_settings(mission)))
     # Last: a publisher opened here is closed by run_mission, and nothing after it can fail.
     if args.groot2 is not None:
         if not 0 < args.groot2 < 65535:
