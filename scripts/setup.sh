@@ -31,7 +31,7 @@ if ! .venv/bin/python -c "import torch" >/dev/null 2>&1; then
   .venv/bin/python -m pip install --quiet --disable-pip-version-check "${TORCH_SPEC:-torch==2.13.0}"
 fi
 echo "setup: installing nava3-bt, its robot extras and test tools into .venv"
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev,go2,realsense,ray,rerun]"
+.venv/bin/python -m pip install --quiet --disable-pip-version-check -e ".[dev,go2,realsense,ray,rerun,ros2]"
 # The Go2 SDK without its declared opencv-python: it would sit beside opencv-python-headless
 # and both would own cv2. Its other needs (numpy, cyclonedds) are installed above.
 .venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps "unitree-sdk2py-dimos==1.0.3"

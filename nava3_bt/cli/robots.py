@@ -6,6 +6,7 @@ import argparse
 import math
 
 from nava3_bt.drivers.robot_profile import RobotProfile, builtin_robot_names, load_profile
+from nava3_bt.ros2.settings import Ros2Settings
 
 
 def add_robots_command(subparsers: argparse._SubParsersAction) -> None:
@@ -34,6 +35,7 @@ def describe(profile: RobotProfile) -> str:
         "realman-can": f"CAN {profile.can or 'python-can config'}, track {profile.track_width} m",
         "realman-tcp": f"TCP {profile.tcp.get('host', '?')}:{profile.tcp.get('port', '?')}",
         "go2": f"DDS domain {profile.dds.get('domain_id', 0)} on {profile.dds.get('network_interface', 'auto')}",
+        "ros2": _ros2_connection(profile),
         "sim": "simulator",
     }[profile.driver]
     mount = profile.camera.mount
@@ -47,4 +49,14 @@ def describe(profile: RobotProfile) -> str:
         f" at ({mount.x}, {mount.y}, {mount.height}) m, pitch {mount.pitch_deg} deg\n"
         f"  odometry origin in the map ({origin.x}, {origin.y}, {math.degrees(origin.yaw):g} deg)\n"
         f"  from {profile.source}"
+    )
+
+
+def _ros2_connection(profile: RobotProfile) -> str:
+    if profile.driver != "ros2":
+        return ""
+    ros2 = profile.ros2 or Ros2Settings()
+    return (
+        f"ROS 2 {ros2.distro} over DDS, domain {ros2.domain_id} on {ros2.network_interface or 'auto'},"
+        f" {ros2.topic('cmd_vel').name} at {ros2.command_rate_hz:g} Hz, {ros2.topic('odom').name}"
     )
