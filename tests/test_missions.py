@@ -119,7 +119,7 @@ def test_garbage_from_the_pointer_is_retried_then_the_next_view_is_tried() -> No
     mission = SimMission(
         SimMissionConfig(world="office", instruction="I want a cup of coffee", start=CORRIDOR_WEST)
     )
-    mission.context.pointer = GarbageFirst(mission.world, mission.sim.geometry, garbage=4)
+    mission.context.pointer = GarbageFirst(mission.sim.geometry, garbage=4)
     report = mission.run()
     assert report.success, report.failure_reason
     points = [r for r in mission.models.records if r.method == "point"]
