@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
@@ -37,6 +38,8 @@ class PanoramicScan(MissionLeaf):
                 frame = call.result()
             except Exception as exc:
                 return self.fail(f"camera capture failed: {exc}")
+            # The frame carries the pose it was taken from, so whoever reads it can place it.
+            frame = dataclasses.replace(frame, pose=self._capture_pose)
             self._views.append(ScanView(frame=frame, pose=self._capture_pose))
             if len(self._views) == len(self._headings):
                 self.bb.scan = self._views

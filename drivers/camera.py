@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from nava3_bt.drivers.closeable import Closeable
-from nava3_bt.frames import CameraIntrinsics
+from nava3_bt.frames import CameraIntrinsics, Pose2D
 
 if TYPE_CHECKING:
     from nava3_bt.drivers.robot_profile import RobotProfile
@@ -22,6 +22,8 @@ class RGBDFrame:
     depth is planar z in metres (float32); invalid pixels are NaN. `base_from_camera` is the
     4x4 transform of the camera optical frame (x right, y down, z forward) in the base frame.
     `instance_ids` exists only in simulation (ground-truth instance indices, 0 = nothing).
+    `pose` is the robot's own map-pose estimate when the frame was taken, stamped by the
+    executive (PanoramicScan), never the truth: what a pointer may use to place what it sees.
     """
 
     rgb: np.ndarray
@@ -30,6 +32,7 @@ class RGBDFrame:
     base_from_camera: np.ndarray
     timestamp: float
     instance_ids: np.ndarray | None = None
+    pose: Pose2D | None = None
 
     @property
     def valid_depth(self) -> np.ndarray:

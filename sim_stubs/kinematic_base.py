@@ -8,6 +8,7 @@ so a mission is deterministic for a seed and runs as fast as the CPU allows.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,12 +25,19 @@ MODELS = ("unicycle", "holonomic")
 
 @dataclass(frozen=True)
 class OdometryDrift:
-    """Odometry error: a per-run scale error on each velocity plus white noise on yaw rate."""
+    """Odometry error: a per-run scale error on each velocity, white noise on yaw rate, and
+    wheel slips (odometry counts a short forward motion that did not happen)."""
 
     linear_scale_sigma: float = 0.02
     angular_scale_sigma: float = 0.02
     yaw_rate_noise: float = 0.01  # rad/s, standard deviation per step
     seed: int = 0
+    slips_per_minute: float = 0.0  # of time spent driving
+    slip_distance: tuple[float, float] = (0.0, 0.0)  # m, drawn uniformly per slip
+
+
+# Circles (x, y, radius) of things that move: people. The base must not drive into them.
+MovingObstacles = Callable[[], list[tuple[float, float, float]]]
 
 
 class KinematicBase(Base):
@@ -47,6 +55,7 @@ class KinematicBase(Base):
         radius: float = 0.3,
         command_timeout: float = 0.5,
         drift: OdometryDrift | None = None,
+        moving: MovingObstacles | None = None,
     ) -> None:
         if model not in MODELS:
             raise UserError(f"unknown base model {model!r}: use one of {', '.join(MODELS)}")
@@ -72,6 +81,8 @@ class KinematicBase(Base):
         self._collided = False
         self._closed = False
         self._distance_travelled = 0.0
+        self._moving = moving
+        self.contacts = 0  # touches of the footprint with anything: a real base has no bumper
         self._drift = drift
         if drift is not None:
             rng = np.random.default_rng(drift.seed)
@@ -166,6 +177,8 @@ class KinematicBase(Base):
             moved = self._integrate(self._true, linear, lateral, angular, dt * fraction)
             self._velocity = np.zeros(3)
             self._command = np.zeros(3)
+            if not self._collided:
+                self.contacts += 1
             self._collided = True
         elif math.hypot(linear, lateral) > 0.0:
             self._collided = False
@@ -185,19 +198,35 @@ class KinematicBase(Base):
             yaw=wrap_angle(float(pose.yaw + angular * dt)),
         )
 
+    def clearance_at(self, x: float, y: float) -> float:
+        """Distance from (x, y) to the nearest obstacle, wall or person (truth: sim only)."""
+        clearance = self._grid.clearance_at(x, y)
+        if self._moving is not None:
+            for cx, cy, r in self._moving():
+                clearance = min(clearance, max(0.0, math.hypot(x - cx, y - cy) - r))
+        return clearance
+
+    def touch(self) -> None:
+        """Something moved into the footprint (a person): a contact, the base stops."""
+        if not self._collided:
+            self.contacts += 1
+        self._collided = True
+        self._velocity = np.zeros(3)
+        self._command = np.zeros(3)
+
     def _free_fraction(self, start: Pose2D, end: Pose2D) -> float:
         """The largest fraction of the step from start to end that keeps the footprint clear."""
-        grid, radius = self._grid, self.radius
-        if grid.clearance_at(end.x, end.y) >= radius:
+        clearance, radius = self.clearance_at, self.radius
+        if clearance(end.x, end.y) >= radius:
             return 1.0
-        if grid.clearance_at(end.x, end.y) > grid.clearance_at(start.x, start.y):
+        if clearance(end.x, end.y) > clearance(start.x, start.y):
             return 1.0  # moving away from a contact is always allowed
         low, high = 0.0, 1.0
         for _ in range(12):
             mid = 0.5 * (low + high)
             x = start.x + (end.x - start.x) * mid
             y = start.y + (end.y - start.y) * mid
-            if grid.clearance_at(x, y) >= radius:
+            if clearance(x, y) >= radius:
                 low = mid
             else:
                 high = mid
@@ -210,6 +239,19 @@ class KinematicBase(Base):
         noisy_angular = angular * angular_scale + self._odom_rng.normal(
             0.0, self._drift.yaw_rate_noise
         )
+        slip = 0.0
+        drift = self._drift
+        # Drawn only when slips are configured, so drift without slips keeps its draws.
+        if (
+            drift.slips_per_minute > 0.0
+            and linear != 0.0
+            and self._odom_rng.random() < drift.slips_per_minute * dt / 60.0
+        ):
+            slip = math.copysign(float(self._odom_rng.uniform(*drift.slip_distance)), linear)
         return self._integrate(
-            self._odom, linear * linear_scale, lateral * linear_scale, noisy_angular, dt
+            self._odom,
+            linear * linear_scale + (slip / dt if dt > 0 else 0.0),
+            lateral * linear_scale,
+            noisy_angular,
+            dt,
         )

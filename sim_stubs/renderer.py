@@ -26,6 +26,17 @@ MAX_INTENSITY = 1.1  # ambient + light + headlight + speckle peak
 
 
 @dataclass(frozen=True)
+class Cylinder:
+    """An upright cylinder standing on the floor that is not in the scene (a person)."""
+
+    x: float
+    y: float
+    radius: float
+    height: float
+    instance: int
+
+
+@dataclass(frozen=True)
 class RenderedView:
     rgb: np.ndarray  # uint8 HxWx3
     depth: np.ndarray  # float32 HxW planar z in metres, NaN where nothing was hit
@@ -60,8 +71,14 @@ class Renderer:
         self._world_directions = np.empty_like(self._directions)
         self._palette = palette_for(geometry.albedo)
 
-    def render(self, world_from_camera: np.ndarray, threads: int = 0) -> RenderedView:
-        """One view from a camera pose; `threads` 0 lets open3d use every core."""
+    def render(
+        self,
+        world_from_camera: np.ndarray,
+        threads: int = 0,
+        cylinders: tuple[Cylinder, ...] = (),
+    ) -> RenderedView:
+        """One view from a camera pose; `threads` 0 lets open3d use every core. `cylinders`
+        are drawn where they stand in front of the scene."""
         rotation = world_from_camera[:3, :3].astype(np.float32)
         directions = self._world_directions
         np.matmul(self._directions, rotation.T, out=directions)
@@ -84,12 +101,93 @@ class Renderer:
             instances,
             self._palette,
         )
+        for cylinder in cylinders:
+            self._draw_cylinder(cylinder, world_from_camera, t_hit, instances, normals, rgb)
         depth = np.where(np.isfinite(t_hit), t_hit, np.nan).astype(np.float32)
         return RenderedView(
             rgb=rgb.reshape(height, width, 3),
             depth=depth.reshape(height, width),
             instance_ids=instances.reshape(height, width).astype(np.int32),
         )
+
+    def _draw_cylinder(
+        self,
+        cylinder: Cylinder,
+        world_from_camera: np.ndarray,
+        t_hit: np.ndarray,
+        instances: np.ndarray,
+        normals: np.ndarray,
+        rgb: np.ndarray,
+    ) -> None:
+        """Intersect only the rays of the cylinder's image box with its side; where it is
+        nearer than the scene, it replaces depth, instance and colour (in place)."""
+        window = self._image_box(cylinder, world_from_camera)
+        if window is None:
+            return
+        r0, r1, c0, c1 = window
+        width = self.intrinsics.width
+        rows = np.arange(r0, r1)
+        index = (rows[:, None] * width + np.arange(c0, c1)[None, :]).ravel()
+        d = self._world_directions[index]
+        origin = world_from_camera[:3, 3].astype(np.float32)
+        px, py = origin[0] - cylinder.x, origin[1] - cylinder.y
+        a = d[:, 0] ** 2 + d[:, 1] ** 2
+        b = 2.0 * (px * d[:, 0] + py * d[:, 1])
+        c = px * px + py * py - cylinder.radius**2
+        if c <= 0.0:
+            return  # the camera is inside it: nothing sensible to draw
+        disc = b * b - 4.0 * a * c
+        ok = (disc >= 0.0) & (a > 1e-9)
+        t = np.full(index.shape, np.inf, dtype=np.float32)
+        t[ok] = (-b[ok] - np.sqrt(disc[ok])) / (2.0 * a[ok])
+        z = origin[2] + t * d[:, 2]
+        hit = ok & (t > 0.0) & (z >= 0.0) & (z <= cylinder.height) & (t < t_hit[index])
+        if not hit.any():
+            return
+        chosen = index[hit]
+        th = t[hit]
+        t_hit[chosen] = th
+        instances[chosen] = cylinder.instance
+        side = np.zeros((chosen.size, 3), dtype=np.float32)
+        side[:, 0] = (px + th * d[hit, 0]) / cylinder.radius
+        side[:, 1] = (py + th * d[hit, 1]) / cylinder.radius
+        normals[chosen] = side
+        rgb[chosen] = shade(
+            origin,
+            d[hit],
+            self._inverse_lengths[chosen],
+            th,
+            side,
+            instances[chosen],
+            self._palette,
+        )
+
+    def _image_box(
+        self, cylinder: Cylinder, world_from_camera: np.ndarray
+    ) -> tuple[int, int, int, int] | None:
+        """The pixel rows and columns the cylinder can cover, or None if it is behind."""
+        camera_from_world = np.linalg.inv(world_from_camera)
+        corners = np.array(
+            [
+                (cylinder.x + sx * cylinder.radius, cylinder.y + sy * cylinder.radius, z)
+                for sx in (-1, 1)
+                for sy in (-1, 1)
+                for z in (0.0, cylinder.height)
+            ]
+        )
+        optical = corners @ camera_from_world[:3, :3].T + camera_from_world[:3, 3]
+        k = self.intrinsics
+        if (optical[:, 2] <= 0.05).all():
+            return None
+        if (optical[:, 2] <= 0.05).any():
+            return (0, k.height, 0, k.width)  # straddles the camera plane: test every ray
+        u = k.fx * optical[:, 0] / optical[:, 2] + k.cx
+        v = k.fy * optical[:, 1] / optical[:, 2] + k.cy
+        c0, c1 = max(0, int(np.floor(u.min()))), min(k.width, int(np.ceil(u.max())) + 1)
+        r0, r1 = max(0, int(np.floor(v.min()))), min(k.height, int(np.ceil(v.max())) + 1)
+        if c0 >= c1 or r0 >= r1:
+            return None
+        return (r0, r1, c0, c1)
 
 
 def palette_for(albedo: np.ndarray) -> np.ndarray:

@@ -14,6 +14,7 @@ FLOOR_COLOR: Color = (0.72, 0.68, 0.60)
 WALL_COLOR: Color = (0.90, 0.88, 0.84)
 CEILING_COLOR: Color = (0.95, 0.95, 0.95)
 WINDOW_COLOR: Color = (0.62, 0.80, 0.90)
+PERSON_COLOR: Color = (0.35, 0.45, 0.62)
 SLAB = 0.05  # floor and ceiling thickness (m)
 
 
@@ -30,7 +31,9 @@ class Instance:
 class SceneGeometry:
     """The RaycastingScene of a world plus the tables that turn hits into instances."""
 
-    def __init__(self, world: World, include_ceiling: bool = True) -> None:
+    def __init__(self, world: World, include_ceiling: bool = True, people: int = 0) -> None:
+        """`people`: instances for that many people, drawn by the renderer where they are
+        (they move, so they are not in the ray-casting scene)."""
         self.world = world
         self.scene = o3d.t.geometry.RaycastingScene()
         self.instances: list[Instance] = [Instance(0, "", "nothing", (0.0, 0.0, 0.0))]
@@ -74,6 +77,12 @@ class SceneGeometry:
         for solid in world.solids:
             add(solid.id, solid.category, solid.color, [solid_mesh(solid)])
 
+        self.person_indices = []
+        for k in range(people):
+            self.person_indices.append(len(self.instances))
+            self.instances.append(
+                Instance(len(self.instances), f"person/{k + 1}", "person", PERSON_COLOR)
+            )
         self.instance_of_geometry = np.array([*geometry_to_instance, 0], dtype=np.int32)
         self.albedo = np.array([inst.color for inst in self.instances], dtype=np.float32)
         self.index_of_id = {inst.id: inst.index for inst in self.instances if inst.index}

@@ -5,6 +5,7 @@ SIMULATION: frames carry ground-truth instance ids, which only sim perception ma
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +14,7 @@ from nava3_bt.clock import Clock
 from nava3_bt.drivers.camera import Camera, RGBDFrame
 from nava3_bt.frames import CameraIntrinsics, CameraMount, world_from_base
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase
-from nava3_bt.sim_stubs.renderer import Renderer
+from nava3_bt.sim_stubs.renderer import Cylinder, Renderer
 from nava3_bt.sim_stubs.scene import SceneGeometry
 
 
@@ -26,6 +27,10 @@ class DepthNoise:
     min_range: float = 0.1
     max_range: float = 10.0
     seed: int = 0
+    flying_pixels: float = 0.0  # share of depth-edge pixels that read a depth in between
+
+
+EDGE_JUMP = 0.1  # m between neighbours: a depth edge, where real stereo depth smears
 
 
 class SimCamera(Camera):
@@ -41,7 +46,9 @@ class SimCamera(Camera):
         intrinsics: CameraIntrinsics | None = None,
         mount: CameraMount | None = None,
         noise: DepthNoise | None = None,
+        cylinders: Callable[[], tuple[Cylinder, ...]] | None = None,
     ) -> None:
+        """`cylinders`: the people to draw at capture time (they move)."""
         self.name = name
         self._intrinsics = intrinsics or CameraIntrinsics.d435i_color_640x480()
         self.mount = mount or CameraMount()
@@ -50,6 +57,7 @@ class SimCamera(Camera):
         self._base = base
         self._clock = clock
         self._noise = noise
+        self._cylinders = cylinders
         self._rng = np.random.default_rng(noise.seed) if noise is not None else None
 
     @property
@@ -58,7 +66,9 @@ class SimCamera(Camera):
 
     def capture(self) -> RGBDFrame:
         world_from_camera = world_from_base(self._base.true_pose()) @ self._base_from_camera
-        view = self._renderer.render(world_from_camera)
+        view = self._renderer.render(
+            world_from_camera, cylinders=self._cylinders() if self._cylinders else ()
+        )
         depth = view.depth
         if self._noise is not None and self._rng is not None:
             depth = add_depth_noise(depth, self._noise, self._rng)
@@ -84,4 +94,20 @@ def add_depth_noise(depth: np.ndarray, noise: DepthNoise, rng: np.random.Generat
         (noisy >= noise.min_range) & (noisy <= noise.max_range)
     )
     noisy[invalid] = np.nan
+    if noise.flying_pixels > 0.0:  # no draws otherwise: runs without it keep their noise
+        _fly_edges(noisy, depth, noise.flying_pixels, rng)
     return noisy.astype(np.float32)
+
+
+def _fly_edges(
+    noisy: np.ndarray, depth: np.ndarray, share: float, rng: np.random.Generator
+) -> None:
+    """Edge flying pixels: at a depth jump, a pixel reads somewhere between the two sides,
+    as stereo matching mixes foreground and background there (in place)."""
+    right = np.full_like(depth, np.nan)
+    right[:, :-1] = depth[:, 1:]
+    with np.errstate(invalid="ignore"):
+        edge = np.abs(depth - right) > EDGE_JUMP
+    edge &= rng.random(depth.shape, dtype=np.float32) < share
+    mix = rng.random(int(edge.sum()), dtype=np.float32)
+    noisy[edge] = depth[edge] + (right[edge] - depth[edge]) * mix

@@ -8,6 +8,8 @@ from nava3_bt.clock import SimClock
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
 from nava3_bt.sim_stubs.kinematic_base import KinematicBase, OdometryDrift
+from nava3_bt.sim_stubs.people import Crowd
+from nava3_bt.sim_stubs.renderer import Cylinder
 from nava3_bt.sim_stubs.scene import SceneGeometry
 from nava3_bt.sim_stubs.sim_camera import DepthNoise, SimCamera
 from nava3_bt.sim_stubs.world import World
@@ -39,11 +41,15 @@ class Simulator:
         robot: RobotSpec | None = None,
         depth_noise: DepthNoise | None = None,
         drift: OdometryDrift | None = None,
+        crowd: Crowd | None = None,
     ) -> None:
+        """`crowd`: people walking through the world (rendered, collided with, not mapped)."""
         self.world = world
         self.robot = robot or RobotSpec()
         self.clock = SimClock()
-        self.geometry = SceneGeometry(world, include_ceiling=True)
+        self.crowd = crowd
+        people = crowd.people if crowd is not None else []
+        self.geometry = SceneGeometry(world, include_ceiling=True, people=len(people))
         self.collision_grid = occupancy_grid(
             world, self.geometry, COLLISION_RESOLUTION, band=(0.02, self.robot.height), margin=0.2
         )
@@ -55,6 +61,7 @@ class Simulator:
             limits=self.robot.limits,
             radius=self.robot.radius,
             drift=drift,
+            moving=crowd.circles if crowd is not None else None,
         )
         self.camera = SimCamera(
             geometry=self.geometry,
@@ -63,8 +70,18 @@ class Simulator:
             intrinsics=self.robot.intrinsics,
             mount=self.robot.mount,
             noise=depth_noise,
+            cylinders=self._people_cylinders if crowd is not None else None,
         )
 
     def step(self, dt: float) -> None:
         self.clock.advance(dt)
         self.base.step(dt)
+        if self.crowd is not None and self.crowd.step(dt, self.base.true_pose(), self.robot.radius):
+            self.base.touch()
+
+    def _people_cylinders(self) -> tuple[Cylinder, ...]:
+        assert self.crowd is not None
+        return tuple(
+            Cylinder(p.x, p.y, p.radius, p.height, index)
+            for p, index in zip(self.crowd.people, self.geometry.person_indices, strict=True)
+        )

@@ -180,7 +180,8 @@ def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
         main(["bench", "compare", str(mini_run), str(mini_run), "--out", str(tmp_path / "c")]) == 0
     )
     table = capsys.readouterr().out
-    assert table.count(f"full [{mini_run}]") == 2
+    # Table 1, the real-world conditions table and the failures list each name the method.
+    assert table.count(f"full [{mini_run}]") == 3
     assert (tmp_path / "c" / "sr_per_scene.png").exists()
     assert main(["bench", "compare", str(tmp_path)]) == 2
     damaged = tmp_path / "damaged"

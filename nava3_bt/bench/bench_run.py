@@ -16,6 +16,7 @@ from nava3_bt.bench.results import aggregate, write_results
 from nava3_bt.bench.task_file import TaskSuite
 from nava3_bt.errors import UserError
 from nava3_bt.mission.context import MissionSettings
+from nava3_bt.sim_stubs.conditions import IDEAL, Conditions
 
 EPISODES = "episodes.jsonl"
 RUN_FILE = "run.json"
@@ -30,6 +31,7 @@ class BenchRun:
     seed: int = 0
     models: dict[str, Any] = field(default_factory=dict)
     settings: MissionSettings = field(default_factory=MissionSettings)
+    conditions: dict[str, Conditions] = field(default_factory=lambda: {IDEAL.name: IDEAL})
 
     def specs(self) -> list[EpisodeSpec]:
         return [
@@ -40,6 +42,7 @@ class BenchRun:
                 method=method,
                 models=self.models,
                 settings=self.settings,
+                conditions=self.conditions[method.conditions],
             )
             for method in self.methods
             for task in self.suite.tasks
@@ -119,6 +122,9 @@ class BenchRun:
             "seed": self.seed,
             "success_radius_m": self.settings.success_radius,
             "method_specs": {m.name: asdict(m) for m in self.methods},
+            "conditions": {
+                m.conditions: asdict(self.conditions[m.conditions]) for m in self.methods
+            },
             "timing": {
                 "episodes_run": len(todo),
                 "wall_s": round(wall, 1),

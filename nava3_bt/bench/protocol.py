@@ -17,6 +17,7 @@ from nava3_bt.bench.task_file import Task
 from nava3_bt.frames import Pose2D
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.sim_stubs.conditions import IDEAL, Conditions
 from nava3_bt.sim_stubs.world import World
 
 SINGLE_ROOM_MIN_DISTANCE = 2.0  # m from the goal when the world has one area only
@@ -30,6 +31,7 @@ class Method:
     variant: str = "full"
     reasoner: str | None = None  # None: the models file's, else offline
     pointer: str | None = None  # None: the models file's, else sim
+    conditions: str = IDEAL.name  # the real-world conditions' name (docs/conditions.md)
 
     @property
     def name(self) -> str:
@@ -38,6 +40,8 @@ class Method:
             parts.append(f"reasoner={self.reasoner}")
         if self.pointer:
             parts.append(f"pointer={self.pointer}")
+        if self.conditions != IDEAL.name:  # ideal keeps the names (and keys) it always had
+            parts.append(f"@{self.conditions}")
         return " ".join(parts)
 
 
@@ -51,6 +55,7 @@ class EpisodeSpec:
     method: Method
     models: dict[str, Any] = field(default_factory=dict)
     settings: MissionSettings = field(default_factory=MissionSettings)
+    conditions: Conditions = IDEAL
 
     @property
     def key(self) -> str:
@@ -130,6 +135,7 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
             pointer=spec.method.pointer,
             models=spec.models,
             settings=spec.settings,
+            conditions=spec.conditions,
         ),
         prebuilt=(world, world_map),
     )
@@ -168,6 +174,11 @@ def run_episode(spec: EpisodeSpec) -> dict[str, Any]:
         "regions_visited": report.regions_visited,
         "model_calls": report.model_calls,
         "perception": report.perception,
+        "conditions": report.conditions,
+        "contacts": report.contacts,
+        "pose_error_mean_m": report.pose_error_mean_m,
+        "pose_error_p95_m": report.pose_error_p95_m,
+        "pose_error_final_m": report.pose_error_final_m,
         "wall_time_s": round(time.perf_counter() - began, 3),
         "worker": os.getpid(),
     }

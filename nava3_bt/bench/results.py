@@ -26,7 +26,23 @@ def summarise(rows: list[dict[str, Any]]) -> dict[str, Any]:
         "path_length_mean_m": round(sum(r["path_length_m"] for r in rows) / len(rows), 2),
         "mission_time_mean_s": round(sum(r["mission_time_s"] for r in rows) / len(rows), 1),
         "failures": dict(Counter(_reason(r) for r in rows if not r["success"]).most_common()),
+        **_conditions_figures(rows),
     }
+
+
+def _conditions_figures(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Contacts and the pose estimate's error against the truth (rows from before these
+    were recorded have none)."""
+    contacts = [r["contacts"] for r in rows if r.get("contacts") is not None]
+    out: dict[str, Any] = {}
+    if contacts:
+        out["contacts_per_episode"] = round(sum(contacts) / len(contacts), 3)
+        out["episodes_with_contact"] = round(sum(c > 0 for c in contacts) / len(contacts), 4)
+    for name in ("pose_error_mean_m", "pose_error_p95_m", "pose_error_final_m"):
+        values = [r[name] for r in rows if r.get(name) is not None]
+        if values:
+            out[name] = round(sum(values) / len(values), 3)
+    return out
 
 
 def _reason(row: dict[str, Any]) -> str:
@@ -59,6 +75,10 @@ def _perception(rows: list[dict[str, Any]]) -> str:
 
 def _pct(value: float | None) -> str:
     return "-" if value is None else f"{100.0 * value:.1f}%"
+
+
+def _number(value: float | None) -> str:
+    return "-" if value is None else f"{value:.2f}"
 
 
 def _metres(value: float | None) -> str:
@@ -107,6 +127,38 @@ def markdown(results: dict[str, Any], scenes: list[str]) -> str:
             " they are REAL-WORLD results on the authors' robot and building with GPT-4o and"
             " NaviAfford, not the same experiment as the rows above.",
         ]
+    lines += ["", "## Real-world conditions", ""]
+    lines += [
+        "| Method | Conditions | SR | contacts / episode | episodes with a contact |"
+        " pose error mean (m) | pose error p95 (m) | final pose error (m) |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    specs = results.get("method_specs", {})
+    for method, data in results["methods"].items():
+        overall = data["overall"]
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    method,
+                    specs.get(method, {}).get("conditions", "ideal"),
+                    _pct(overall.get("sr")),
+                    _number(overall.get("contacts_per_episode")),
+                    _pct(overall.get("episodes_with_contact")),
+                    _metres(overall.get("pose_error_mean_m")),
+                    _metres(overall.get("pose_error_p95_m")),
+                    _metres(overall.get("pose_error_final_m")),
+                ]
+            )
+            + " |"
+        )
+    lines += [
+        "",
+        "A contact is any touch of the robot's footprint with an obstacle, wall or person: a"
+        " real base has no bumper, so an episode with one fails (reason `collision`) unless its"
+        " condition allows contacts. Pose errors are the robot's own estimate against the"
+        " simulator's truth, averaged over episodes (docs/conditions.md).",
+    ]
     lines += ["", "## Failures", ""]
     for method, data in results["methods"].items():
         failures = data["overall"]["failures"]

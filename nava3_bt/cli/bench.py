@@ -11,6 +11,8 @@ from pathlib import Path
 from nava3_bt.bench.task_file import builtin_suite_for, load_suite
 from nava3_bt.cli.arguments import add_models_argument, add_seed_argument, add_world_argument
 from nava3_bt.errors import UserError
+from nava3_bt.limits import RATE_HZ
+from nava3_bt.mission.assembly import check_run_values
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
 from nava3_bt.trees.variants import VARIANTS
@@ -63,6 +65,15 @@ def add_bench_command(subparsers: argparse._SubParsersAction) -> None:
         default=[None],
         choices=REASONERS,
         help="reasoner backends to sweep",
+    )
+    bench.add_argument(
+        "--conditions",
+        nargs="+",
+        default=["ideal"],
+        metavar="NAME|FILE",
+        help="real-world conditions to sweep: ideal (default), realistic, realistic-navigation,"
+        " harsh, or conditions .yaml files (docs/conditions.md); an episode with a contact fails"
+        " unless the condition allows contacts",
     )
     bench.add_argument(
         "--pointer", nargs="+", default=[None], choices=POINTERS, help="pointer backends to sweep"
@@ -123,12 +134,22 @@ def bench_command(args: argparse.Namespace) -> int:
         or (args.limit is not None and args.limit < 1)
     ):
         raise UserError("--episodes-per-task, --workers and --limit must be at least 1")
+    # The same check as `nava3 run --timeout`: a negative limit would fail every episode.
+    check_run_values(RATE_HZ[0], MissionSettings(mission_timeout=args.timeout))
+    if args.out.exists() and not args.out.is_dir():
+        raise UserError(f"--out {args.out}: a file is there; bench writes a folder of results")
+    if not args.out.parent.is_dir():
+        raise UserError(f"--out {args.out}: the folder {args.out.parent} does not exist")
     suite = load_suite(args.tasks or builtin_suite_for(args.world), world=args.world)
     if args.limit is not None:
         suite = type(suite)(name=suite.name, tasks=suite.tasks[: args.limit], source=suite.source)
+    from nava3_bt.sim_stubs.conditions import load_conditions
+
+    conditions = {c.name: c for c in (load_conditions(n) for n in args.conditions)}
+    # Conditions outermost: each condition's methods stand together in the tables.
     methods = [
-        Method(variant=v, reasoner=r, pointer=p)
-        for v, r, p in itertools.product(args.variant, args.reasoner, args.pointer)
+        Method(variant=v, reasoner=r, pointer=p, conditions=c)
+        for c, v, r, p in itertools.product(conditions, args.variant, args.reasoner, args.pointer)
     ]
     run = BenchRun(
         out=args.out,
@@ -138,6 +159,7 @@ def bench_command(args: argparse.Namespace) -> int:
         seed=args.seed,
         models=load_models_file(args.models),
         settings=MissionSettings(mission_timeout=args.timeout),
+        conditions=conditions,
     )
     total = len(run.specs())
     print(

@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Protocol, runtime_checkable
@@ -25,6 +26,8 @@ from nava3_bt.mission.assembly import Mission, check_run_values
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.report import MissionReport
 from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
+from nava3_bt.redaction import redact, redact_value
+from nava3_bt.terminal_text import printable
 from nava3_bt.trees.variants import VARIANTS
 
 
@@ -41,6 +44,7 @@ SIM_ONLY_FLAGS = {
     "start": "--start",
     "goal": "--goal",
     "model_latency": "--model-latency",
+    "conditions": "--conditions",
 }
 
 
@@ -52,7 +56,8 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         "with the offline models: the knowledge-base reasoner and SIMULATED perception (the pointer reads "
         "the simulator's ground-truth instance masks). With --map MAPDIR it runs on a real robot "
         "(--robot PROFILE, --models FILE); every view and recording works the same there. Exit status: "
-        "0 success, 1 the mission failed, 2 a usage or configuration error, 130 interrupted.",
+        "0 success, 1 the mission failed, 2 a usage or configuration error, 130 interrupted by SIGINT,"
+        " 143 by SIGTERM (docs/reliability.md).",
     )
     add_world_argument(
         run,
@@ -92,6 +97,13 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
     add_seed_argument(
         run,
         help="seed for the waypoints, and in simulation the start pose and sensor noise (default 0)",
+    )
+    run.add_argument(
+        "--conditions",
+        default=None,
+        metavar="NAME|FILE",
+        help="simulation: real-world conditions, built in (ideal, realistic, realistic-navigation,"
+        " harsh) or a conditions .yaml (docs/conditions.md); default ideal: the world is the map",
     )
     run.add_argument(
         "--model-latency",
@@ -137,6 +149,14 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         default=defaults.mission_timeout,
         metavar="SECONDS",
         help=f"mission time limit on the mission clock (default {defaults.mission_timeout:g})",
+    )
+    run.add_argument(
+        "--model-budget",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="simulation: wall-clock seconds the models may hold the mission clock still, in all,"
+        " before the mission fails (default: as long as --timeout; docs/reliability.md)",
     )
     run.add_argument(
         "--reasoner",
@@ -217,9 +237,16 @@ def run_command(args: argparse.Namespace) -> int:
         waypoints_per_region=args.waypoints_per_region,
         mission_timeout=args.timeout,
         seed=args.seed,
+        model_budget=args.model_budget,
     )
     # Checked before anything loads or opens, the same on both paths.
     check_run_values(args.rate, settings)
+    for flag, path in (
+        ("--record", args.record),
+        ("--rerun", args.rerun),
+        ("--report", args.report),
+    ):
+        _check_output(flag, path)
     common = {
         "instruction": args.instruction,
         "variant": args.variant,
@@ -260,14 +287,38 @@ def run_mission(args: argparse.Namespace, mission: Mission) -> int:
         page = _write_report(args, mission, recorder, report)
         print(f"report: {page}", file=sys.stderr)
     if args.json:
-        print(json.dumps(report.as_dict()))
+        print(json.dumps(redact_value(report.as_dict())))
     else:
         _summary(report)
+    outcome = getattr(mission, "outcome", None)
+    if report.outcome == "interrupted":
+        signum = (outcome.signal if outcome else None) or signal.SIGINT
+        print(f"nava3: interrupted ({signal.Signals(signum).name})", file=sys.stderr)
+        return 128 + int(signum)  # the shell's convention: 130 SIGINT, 143 SIGTERM
     return 0 if report.success else 1
+
+
+def _check_output(flag: str, path: Path | None) -> None:
+    """An output's folder exists, or is the one folder to create: a typo must not create a
+    tree of folders somewhere, nor fail after the mission."""
+    if path is None:
+        return
+    folder = path if flag == "--report" else path.parent
+    if not folder.parent.is_dir() and not folder.is_dir():
+        raise UserError(f"{flag} {path}: the folder {folder.parent} does not exist")
+    if path.is_dir() and flag != "--report":
+        raise UserError(f"{flag} {path}: is a folder, not a file")
+
+
+def _say(text: str) -> None:
+    """Print a line of the summary: no configured key, no escape bytes from an instruction
+    or a reply."""
+    print(printable(redact(text)))
 
 
 def _sim_mission(args: argparse.Namespace, common: dict) -> Mission:
     from nava3_bt.mission.sim import SimMission, SimMissionConfig
+    from nava3_bt.sim_stubs.conditions import IDEAL, load_conditions
 
     return SimMission(
         SimMissionConfig(
@@ -275,6 +326,7 @@ def _sim_mission(args: argparse.Namespace, common: dict) -> Mission:
             world=args.world or "office",
             start=args.start,
             model_latency=args.model_latency or 0.0,
+            conditions=load_conditions(args.conditions) if args.conditions else IDEAL,
             goal=args.goal,
             robot=args.robot,
         )
@@ -379,34 +431,44 @@ def _header(args: argparse.Namespace, mission: Mission) -> None:
 
 def _summary(report: MissionReport) -> None:
     verdict = "SUCCESS" if report.success else "FAILURE"
+    if report.outcome == "interrupted":
+        verdict = "INTERRUPTED"
     judged = "" if report.simulated else " (the tree's own verdict: a robot has no ground truth)"
-    print(f"\n{verdict}: {report.instruction!r}{judged}")
+    _say(f"\n{verdict}: {report.instruction!r}{judged}")
     if report.target_object:
         goal = (
             f"; goal instance {report.target_instance} [{report.target_instance_source}]"
             if report.simulated
             else ""
         )
-        print(f"  target: {report.target_object} (query {report.query!r}){goal}")
-        print(f"  reasoning: {report.rationale}")
+        _say(f"  target: {report.target_object} (query {report.query!r}){goal}")
+        _say(f"  reasoning: {report.rationale}")
     if report.target_position is not None:
         x, y = report.target_position
-        print(f"  target projected to the map at ({x:.2f}, {y:.2f})")
-    print(f"  regions visited: {', '.join(report.regions_visited) or 'none'}")
+        _say(f"  target projected to the map at ({x:.2f}, {y:.2f})")
+    _say(f"  regions visited: {', '.join(report.regions_visited) or 'none'}")
     if report.navigation_error_m is not None:
-        print(
+        _say(
             f"  navigation error {report.navigation_error_m:.2f} m,"
             f" line of sight {'yes' if report.line_of_sight else 'no'} (success needs <= 1.00 m and line of sight)"
         )
-    print(
+    _say(
         f"  path {report.path_length_m:.1f} m in {report.mission_time_s:.1f} s mission time,"
         f" {report.wall_time_s:.2f} s wall;"
         f" {report.ticks} ticks, p50 {report.tick_p50_ms:.2f} ms, p99 {report.tick_p99_ms:.2f} ms,"
         f" max {report.tick_max_ms:.2f} ms; {report.model_calls} model calls"
     )
+    if report.conditions is not None:
+        pose = (
+            f"; pose error mean {report.pose_error_mean_m:.2f} m, p95 {report.pose_error_p95_m:.2f} m,"
+            f" final {report.pose_error_final_m:.2f} m"
+            if report.pose_error_mean_m is not None
+            else ""
+        )
+        _say(f"  conditions {report.conditions}: {report.contacts} contacts{pose}")
     if report.failure_reason:
-        print(f"  reason: {report.failure_reason}")
-    print(f"  {report.perception}")
+        _say(f"  reason: {report.failure_reason}")
+    _say(f"  {report.perception}")
 
 
 def _write_report(args: argparse.Namespace, mission: Mission, recorder, report) -> Path:

@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 import py_trees
 
+from nava3_bt import limits
 from nava3_bt.blackboard import mission_value, reset_mission_state
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
@@ -38,9 +39,7 @@ from nava3_bt.trees.variants import VARIANTS, global_inputs
 from nava3_bt.workers import WorkerPool
 
 # Ranges for the numbers a user gives a mission (CLI flags); checked before anything opens.
-RATE_HZ = (1.0, 200.0)
-VIEWS = (1, 72)
-WAYPOINTS_PER_REGION = (1, 100)
+RATE_HZ, VIEWS, WAYPOINTS_PER_REGION = limits.RATE_HZ, limits.VIEWS, limits.WAYPOINTS_PER_REGION
 
 
 def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
@@ -56,6 +55,11 @@ def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
     if not (math.isfinite(settings.mission_timeout) and settings.mission_timeout > 0):
         raise UserError(
             f"--timeout must be a positive number of seconds, got {settings.mission_timeout:g}"
+        )
+    budget = settings.model_budget
+    if budget is not None and not (math.isfinite(budget) and budget > 0):
+        raise UserError(
+            f"the model time budget must be a positive number of seconds, got {budget:g}"
         )
 
 
@@ -171,6 +175,7 @@ class Mission(abc.ABC):
         self.root = create_nava3_tree(self.context)
         reset_mission_state(config.instruction)
         self._trail = PathLength(parts.base)
+        self._internal: list[TickObserver] = [self._trail]  # front-ends may add their own
 
     def run(
         self,
@@ -187,14 +192,27 @@ class Mission(abc.ABC):
                 workers=(self.models,),
                 compute=(self.compute,),
                 visitors=list(visitors),
-                observers=[self._trail, *observers],
+                observers=[*self._internal, *observers],
+                abort=lambda: self.context.abort_reason,
+                model_budget=self._model_budget(),
             )
             outcome = runner.run()
+            self.outcome = outcome
         finally:
             self.models.shutdown()
             self.compute.shutdown()
             self.close()
         return self.report(outcome)
+
+    def _model_budget(self) -> float | None:
+        """Simulation bounds the wall time models may hold the sim clock still (lock-step
+        only: on wall time the mission timeout bounds them already)."""
+        if self.parts.sim_step is None:
+            return None
+        settings = self.config.settings
+        return (
+            settings.model_budget if settings.model_budget is not None else settings.mission_timeout
+        )
 
     @abc.abstractmethod
     def close(self) -> None:
@@ -217,7 +235,9 @@ class Mission(abc.ABC):
         return MissionReport(
             success=outcome.status == "success",
             outcome=outcome.status,
-            failure_reason="interrupted" if outcome.status == "interrupted" else reason,
+            failure_reason="interrupted"
+            if outcome.status == "interrupted"
+            else (outcome.reason or reason),
             instruction=self.config.instruction,
             world=self.place,
             variant=self.config.variant,

@@ -18,6 +18,11 @@ GROUND_TRUTH_FIELDS = (
     "line_of_sight",
     "target_instance",
     "target_instance_source",
+    "conditions",
+    "contacts",
+    "pose_error_mean_m",
+    "pose_error_p95_m",
+    "pose_error_final_m",
 )
 
 
@@ -58,6 +63,11 @@ class MissionReport:
     line_of_sight: bool | None = None
     target_instance: str | None = None
     target_instance_source: str | None = None
+    conditions: str | None = None  # the simulated real-world conditions (docs/conditions.md)
+    contacts: int | None = None  # touches of anything: each one a collision
+    pose_error_mean_m: float | None = None  # the robot's pose estimate against the truth
+    pose_error_p95_m: float | None = None
+    pose_error_final_m: float | None = None
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)

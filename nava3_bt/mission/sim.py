@@ -22,14 +22,21 @@ from nava3_bt.models.object_knowledge import lookup
 from nava3_bt.models.registry import build_pointer
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
+from nava3_bt.sim_stubs.conditions import IDEAL, Conditions
+from nava3_bt.sim_stubs.kinematic_base import OdometryDrift
 from nava3_bt.sim_stubs.mission_evaluation import evaluate
 from nava3_bt.sim_stubs.peer_robot import PeerRobot
+from nava3_bt.sim_stubs.people import Crowd
 from nava3_bt.sim_stubs.sim_camera import DepthNoise
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator
+from nava3_bt.sim_stubs.stale_map import stale_world
 from nava3_bt.sim_stubs.world import World
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
+
+# Random streams of an episode's conditions, apart from each other and from the mission's.
+STALE_MAP_STREAM, PEOPLE_STREAM, ODOMETRY_STREAM = 1301, 1302, 1303
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -39,6 +46,7 @@ class SimMissionConfig(MissionConfig):
     model_latency: float = 0.0
     goal: str | None = None  # ground-truth goal instance id, for scoring
     robot: str = "sim"  # profile name or path; a real driver runs against a protocol peer
+    conditions: Conditions = IDEAL  # the real world's imperfections (docs/conditions.md)
 
 
 def robot_spec(profile: RobotProfile) -> RobotSpec:
@@ -51,6 +59,17 @@ def robot_spec(profile: RobotProfile) -> RobotSpec:
         mount=profile.camera.mount,
         intrinsics=profile.camera.nominal_intrinsics(),
     )
+
+
+class PoseError:
+    """The robot's own pose estimate against the simulator's truth, every tick."""
+
+    def __init__(self, estimate, truth) -> None:
+        self.estimate, self.truth = estimate, truth
+        self.metres: list[float] = []
+
+    def on_tick(self, tick: int) -> None:
+        self.metres.append(self.estimate().distance_to(self.truth()))
 
 
 class SimMission(Mission):
@@ -84,12 +103,11 @@ class SimMission(Mission):
                 f"start pose ({start.x:g}, {start.y:g}) is not free space the robot fits in"
             )
         self.start = start
-        self.sim = Simulator(
-            self.world,
-            start=start,
-            robot=robot_spec(self.profile),
-            depth_noise=DepthNoise(seed=config.seed),
-        )
+        # The robot keeps the map of the nominal world; the simulator gets today's world.
+        self.nominal_world = self.world
+        self.stale = None
+        self.sim = self._simulator(config, world_map, start)
+        self.world = self.sim.world
         reasoner = config.build_reasoner()
         pointer = build_pointer(
             config.pointer,
@@ -127,6 +145,64 @@ class SimMission(Mission):
         except BaseException:
             self.close()
             raise
+        # The estimate the executive acts on (the base's; a localiser's once there is one).
+        self._pose_error = PoseError(self.context.base.pose, self.sim.base.true_pose)
+        self._internal.append(self._pose_error)
+
+    def _simulator(self, config: SimMissionConfig, world_map: MapBundle, start: Pose2D):
+        """The simulated robot in the world as the conditions make it; every draw from the
+        episode seed (each kind of draw its own stream, so one never shifts another)."""
+        conditions, seed = config.conditions, config.seed
+        radius = self.profile.footprint_radius
+        world, people_grid = self.world, world_map.grid
+        if conditions.stale_map.active:
+            self.stale = stale_world(
+                world,
+                conditions.stale_map,
+                np.random.default_rng([seed, STALE_MAP_STREAM]),
+                grid=world_map.grid,
+                start=start,
+                goal=config.goal,
+                robot_radius=radius,
+            )
+            world, people_grid = self.stale.world, self.stale.grid
+        crowd = (
+            Crowd(
+                planner_grid=people_grid,
+                condition=conditions.people,
+                rng=np.random.default_rng([seed, PEOPLE_STREAM]),
+                keep_away=(start.x, start.y, radius),
+            )
+            if conditions.people.count
+            else None
+        )
+        odometry = conditions.odometry
+        drift = (
+            OdometryDrift(
+                linear_scale_sigma=odometry.linear_scale_sigma,
+                angular_scale_sigma=odometry.angular_scale_sigma,
+                yaw_rate_noise=odometry.yaw_rate_noise,
+                seed=int(np.random.default_rng([seed, ODOMETRY_STREAM]).integers(2**31)),
+                slips_per_minute=odometry.slips_per_minute,
+                slip_distance=(odometry.slip_distance.low, odometry.slip_distance.high),
+            )
+            if odometry.active
+            else None
+        )
+        depth = conditions.depth
+        return Simulator(
+            world,
+            start=start,
+            robot=robot_spec(self.profile),
+            depth_noise=DepthNoise(
+                sigma_at_1m=depth.sigma_at_1m,
+                dropout=depth.dropout,
+                flying_pixels=depth.flying_pixels,
+                seed=seed,
+            ),
+            drift=drift,
+            crowd=crowd,
+        )
 
     def _sample_start(self, planner: GridPlanner, seed: int) -> Pose2D:
         rng = np.random.default_rng(seed + 7919)
@@ -180,22 +256,26 @@ class SimMission(Mission):
         report.line_of_sight = bool(evaluation and evaluation.line_of_sight)
         report.target_instance = target_id
         report.target_instance_source = source
+        report.conditions = self.config.conditions.name
+        report.contacts = self.sim.base.contacts
+        errors = self._pose_error.metres
+        if errors:
+            report.pose_error_mean_m = round(float(np.mean(errors)), 3)
+            report.pose_error_p95_m = round(float(np.quantile(errors, 0.95)), 3)
+            report.pose_error_final_m = round(errors[-1], 3)
+        if report.contacts and not self.config.conditions.contacts_allowed:
+            # A real base has no bumper: a touch is a collision, whatever came after it.
+            report.success = False
+            report.failure_reason = f"collision ({report.contacts} contacts)"
         return report
 
     def _target_instance(self, final: Pose2D) -> tuple[str | None, str]:
         """The goal the score is measured against, and where it came from."""
         if self.config.goal is not None:
             return self.config.goal, "given (--goal)"
-        goal, detection = mission_value("goal"), mission_value("detection")
-        if detection is not None and detection.view.frame.instance_ids is not None:
-            u, v = np.mean(np.asarray(detection.points), axis=0)
-            index = int(detection.view.frame.instance_ids[round(v), round(u)])
-            instance_id = self.sim.geometry.instance(index).id
-            if any(s.id == instance_id for s in self.world.solids):
-                return (
-                    instance_id,
-                    "pointed at (not ground truth: pass --goal to score against one)",
-                )
+        # Not the instance pointed at: a pointer answering anywhere would then "succeed" on
+        # whatever it hit. The nearest instance of the target's category is the fair goal.
+        goal = mission_value("goal")
         if goal is not None:
             entry = lookup(goal.target_object)
             matches = [
@@ -211,5 +291,8 @@ class SimMission(Mission):
                 nearest = min(
                     matches, key=lambda s: s.footprint().distance(Point(final.x, final.y))
                 )
-                return nearest.id, "nearest instance of the target category"
+                return (
+                    nearest.id,
+                    "nearest instance of the target's category (no --goal given)",
+                )
         return None, "none"

@@ -1,0 +1,118 @@
+"""People walking through the simulated building: cylinders that go between random free
+points at walking speed, pause, and go on. They do not steer around the robot; like a
+person who finds something in the way, one waits while the robot blocks its next step.
+
+SIMULATION: their true positions are for rendering, collisions and scoring only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from nava3_bt.frames import Pose2D
+from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
+from nava3_bt.sim_stubs.conditions import PeopleCondition
+
+WAIT_MARGIN = 0.1  # m: a person stops this short of the robot rather than walk into it
+
+
+@dataclass
+class Person:
+    x: float
+    y: float
+    radius: float
+    height: float
+    speed: float = 0.0
+    path: list[tuple[float, float]] = field(default_factory=list)
+    pause_left: float = 0.0
+
+
+class Crowd:
+    """`count` people on the free floor of the true world, stepped with the simulator."""
+
+    def __init__(
+        self,
+        *,
+        planner_grid,
+        condition: PeopleCondition,
+        rng: np.random.Generator,
+        keep_away: tuple[float, float, float] | None = None,
+    ) -> None:
+        """`planner_grid`: the true world's occupancy grid; `keep_away`: (x, y, radius) where
+        nobody starts (the robot's start)."""
+        self.condition = condition
+        self.rng = rng
+        self.planner = GridPlanner(planner_grid, PlannerSettings(robot_radius=condition.radius))
+        self.people: list[Person] = []
+        for _ in range(condition.count):
+            point = self._free_point(keep_away)
+            if point is None:
+                break
+            self.people.append(Person(*point, radius=condition.radius, height=condition.height))
+
+    def circles(self) -> list[tuple[float, float, float]]:
+        return [(p.x, p.y, p.radius) for p in self.people]
+
+    def step(self, dt: float, robot: Pose2D, robot_radius: float) -> bool:
+        """Walk everyone by dt; True when a person is touching the robot (a contact)."""
+        touching = False
+        for person in self.people:
+            if person.pause_left > 0.0:
+                person.pause_left -= dt
+                continue
+            if not person.path:
+                self._new_leg(person)
+                continue
+            tx, ty = person.path[0]
+            distance = math.hypot(tx - person.x, ty - person.y)
+            stride = person.speed * dt
+            if distance <= stride:
+                nx, ny = tx, ty
+                person.path.pop(0)
+                if not person.path:
+                    person.pause_left = self.condition.pause.draw(self.rng)
+            else:
+                nx = person.x + (tx - person.x) * stride / distance
+                ny = person.y + (ty - person.y) * stride / distance
+            gap = math.hypot(nx - robot.x, ny - robot.y) - person.radius - robot_radius
+            if gap < WAIT_MARGIN and gap < self._gap(person, robot, robot_radius):
+                continue  # the robot is in the way: wait for it to move
+            person.x, person.y = nx, ny
+        for person in self.people:
+            touching |= self._gap(person, robot, robot_radius) <= 0.0
+        return touching
+
+    @staticmethod
+    def _gap(person: Person, robot: Pose2D, robot_radius: float) -> float:
+        return math.hypot(person.x - robot.x, person.y - robot.y) - person.radius - robot_radius
+
+    def _new_leg(self, person: Person) -> None:
+        for _ in range(5):
+            goal = self._free_point(None)
+            if goal is None:
+                return
+            path = self.planner.plan((person.x, person.y), goal)
+            if path and len(path) > 1:
+                person.path = [tuple(p) for p in path[1:]]
+                person.speed = self.condition.speed.draw(self.rng)
+                return
+        person.pause_left = 1.0  # boxed in for now: try again in a second
+
+    def _free_point(
+        self, keep_away: tuple[float, float, float] | None
+    ) -> tuple[float, float] | None:
+        frame = self.planner.grid.frame
+        x0, y0, x1, y1 = frame.bounds
+        for _ in range(500):
+            x, y = float(self.rng.uniform(x0, x1)), float(self.rng.uniform(y0, y1))
+            if not self.planner.is_traversable((x, y)):
+                continue
+            if keep_away is not None:
+                kx, ky, kr = keep_away
+                if math.hypot(x - kx, y - ky) < kr + self.condition.radius + 0.5:
+                    continue
+            return (x, y)
+        return None
