@@ -8,6 +8,7 @@ pointer answers. Every random draw comes from the episode's seed.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -74,10 +75,24 @@ class StaleMapCondition:
     kinds: tuple[str, ...] = OBSTACLE_KINDS
     furniture_shift: float = 0.0  # m, furniture displaced by up to this
     furniture_rotation: float = 0.0  # degrees, and rotated by up to this
+    # "FILE:LINE" of `obstacles`, for errors found against a world; not part of the condition.
+    source: str = field(default="", compare=False)
 
     @property
     def active(self) -> bool:
         return self.obstacles.high > 0 or self.furniture_shift > 0 or self.furniture_rotation > 0
+
+    def check_capacity(self, free_area: float, robot_radius: float, world: str) -> None:
+        """Each obstacle needs its footprint plus a robot's width to pass it: refuse a count
+        the free floor cannot hold."""
+        cell = (self.obstacle_size.high + 2.0 * robot_radius) ** 2
+        capacity = int(free_area / cell)
+        if self.obstacles.low > capacity:
+            raise ConditionsError(
+                f"{self.source}: stale_map.obstacles: the free floor of {world} ({free_area:.0f} m²)"
+                f" holds at most {capacity} obstacles of up to {self.obstacle_size.high:g} m,"
+                f" not {self.obstacles.low:g}"
+            )
 
 
 @dataclass(frozen=True)
@@ -162,7 +177,10 @@ def load_conditions_file(path: Path) -> Conditions:
             name=top.get("name", text),
             description=top.get("description", text, ""),
             odometry=_section(top, "odometry", _odometry),
-            stale_map=_section(top, "stale_map", _stale_map),
+            stale_map=dataclasses.replace(
+                _section(top, "stale_map", _stale_map),
+                source=f"{path}:{lines.line('stale_map.obstacles') or 1}",
+            ),
             people=_section(top, "people", _people),
             perception=_section(top, "perception", _perception),
             depth=_section(top, "depth", _depth),

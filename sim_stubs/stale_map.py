@@ -56,6 +56,8 @@ def stale_world(
     robot_radius: float,
 ) -> StaleWorld:
     """`grid`: the robot's map of `world`; `goal`: the goal instance, kept reachable."""
+    free_area = float((grid.data == 0).sum()) * grid.frame.resolution**2
+    condition.check_capacity(free_area, robot_radius, world.name)
     goal_shape = world.solid(goal).footprint() if goal else None
     moved_solids, moved = _displace_furniture(world, condition, rng, goal)
     planner = GridPlanner(grid, PlannerSettings(robot_radius=robot_radius))

@@ -117,6 +117,7 @@ class SimMission(Mission):
                 robot_regions=world_map.regions,
                 seed=config.seed,
                 embedder=shared_embedder(),
+                perception=config.conditions.perception,
             ),
         )
         # A real driver needs the sim on wall time and its protocol peer; `close` stops both.
