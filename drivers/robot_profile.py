@@ -18,6 +18,7 @@ from nava3_bt.drivers.base import ODOM_ORIGIN
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
 from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
+from nava3_bt.limits import MAX_CAMERA_SIDE_PX
 from nava3_bt.ros2.settings import Ros2Settings, parse_ros2_section
 from nava3_bt.yaml_document import (
     DocumentProblem,
@@ -134,13 +135,21 @@ def _count(value: Any, path: str) -> int:
     return value
 
 
+def _pixels(value: Any, path: str) -> int:
+    """A camera side in pixels: larger images than this only exhaust memory in the renderer."""
+    count = _count(value, path)
+    if count > MAX_CAMERA_SIDE_PX:
+        raise DocumentProblem(path, f"at most {MAX_CAMERA_SIDE_PX} pixels a side, got {count}")
+    return count
+
+
 def _camera(value: Any, path: str) -> CameraProfile:
     section = Section(value, path)
     camera = CameraProfile(
         driver=section.get("driver", choice(CAMERA_DRIVERS)),
         serial=section.get("serial", lambda v, p: str(v), None),
-        width=section.get("width", _count, 640),
-        height=section.get("height", _count, 480),
+        width=section.get("width", _pixels, 640),
+        height=section.get("height", _pixels, 480),
         fps=section.get("fps", _count, 30),
         mount=section.get("mount", _mount),
     )

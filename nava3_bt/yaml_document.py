@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import difflib
 import math
+import re
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,48 @@ import yaml
 from shapely.geometry import Polygon
 
 from nava3_bt.errors import UserError
+from nava3_bt.limits import MAX_DOCUMENT_BYTES, MAX_DOCUMENT_DEPTH, MAX_DOCUMENT_NODES
+
+
+class CheckedLoader(yaml.SafeLoader):
+    """SafeLoader with limits: nesting depth while composing (PyYAML recurses and would raise
+    RecursionError), and `1e300` / `1.0e9` read as numbers (YAML 1.1 wants `1.0e+9`)."""
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        self._depth += 1
+        self._nodes += 1
+        try:
+            if self._nodes > MAX_DOCUMENT_NODES:
+                raise TooLarge
+            if self._depth > MAX_DOCUMENT_DEPTH:
+                mark = self.peek_event().start_mark
+                raise yaml.YAMLError(
+                    f"line {mark.line + 1}: nested deeper than {MAX_DOCUMENT_DEPTH} levels"
+                )
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+# A private copy of the resolvers, so adding one does not change yaml.SafeLoader for others.
+CheckedLoader.yaml_implicit_resolvers = {
+    first: list(resolvers) for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+CheckedLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+_SCALARS = yaml.constructor.SafeConstructor()
+
+
+class TooLarge(Exception):
+    """A document that expands past MAX_DOCUMENT_NODES (aliases of aliases)."""
 
 
 class Lines:
@@ -21,6 +64,7 @@ class Lines:
 
     def __init__(self) -> None:
         self.by_path: dict[str, int] = {}
+        self.nodes = 0  # nodes converted so far, aliases expanded: bounded by the limit
 
     def line(self, path: str) -> int | None:
         while path:
@@ -31,6 +75,9 @@ class Lines:
 
 
 def to_python(node: yaml.Node, path: str, lines: Lines) -> Any:
+    lines.nodes += 1
+    if lines.nodes > MAX_DOCUMENT_NODES:
+        raise TooLarge
     lines.by_path[path] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
         out: dict[str, Any] = {}
@@ -43,7 +90,7 @@ def to_python(node: yaml.Node, path: str, lines: Lines) -> Any:
         return out
     if isinstance(node, yaml.SequenceNode):
         return [to_python(n, f"{path}[{i}]", lines) for i, n in enumerate(node.value)]
-    return yaml.safe_load(yaml.serialize(node))
+    return _SCALARS.construct_object(node)
 
 
 class DocumentProblem(Exception):
@@ -177,24 +224,54 @@ def polygon(value: Any, path: str) -> tuple[tuple[float, float], ...]:
     return points
 
 
-def read_document(path: Path, what: str, error: type[UserError]) -> tuple[Any, Lines]:
-    """The document at `path` as Python data with the line of every key path."""
+def read_document(
+    path: Path, what: str, error: type[UserError], *, allow_empty: bool = False
+) -> tuple[Any, Lines]:
+    """The document at `path` as Python data with the line of every key path.
+
+    Size, nesting and alias expansion are bounded (nava3_bt/limits.py), so a huge or
+    malicious file is one line, not a hang or an exhausted memory."""
     try:
+        size = path.stat().st_size
+        if size > MAX_DOCUMENT_BYTES:
+            raise error(
+                f"{path}: {what} is {size / 1e6:.1f} MB, over the limit of"
+                f" {MAX_DOCUMENT_BYTES / 1e6:.1f} MB"
+            )
         content = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise error(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise error(f"{path}: {what} is not UTF-8 text") from None
     try:
-        node = yaml.compose(content, Loader=yaml.SafeLoader)
+        loader = CheckedLoader(content)
+        try:
+            node = loader.get_single_node()
+        finally:
+            loader.dispose()
+    except TooLarge:
+        raise error(f"{path}: {what} has more than {MAX_DOCUMENT_NODES:,} YAML nodes") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f":{mark.line + 1}:{mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise error(f"{path}{where}: malformed YAML: {problem}") from None
     if node is None:
+        if allow_empty:
+            return None, Lines()
         raise error(f"{path}: {what} is empty")
     lines = Lines()
     with located_problems(path, lines, error):
-        return to_python(node, "", lines), lines
+        try:
+            return to_python(node, "", lines), lines
+        except TooLarge:
+            raise error(
+                f"{path}: {what} expands to more than {MAX_DOCUMENT_NODES:,} YAML nodes"
+                " through its aliases"
+            ) from None
+        except yaml.YAMLError as exc:  # a scalar that does not construct (a bad !!timestamp)
+            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise error(f"{path}: malformed YAML: {problem}") from None
 
 
 @contextlib.contextmanager

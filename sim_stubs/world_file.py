@@ -16,6 +16,7 @@ from shapely.geometry import Point, Polygon
 from shapely.strtree import STRtree
 
 from nava3_bt.errors import WorldError
+from nava3_bt.limits import MAP_IMAGE_RESOLUTION_M, MAX_MAP_PIXELS, MAX_WORLD_SIDE_M
 from nava3_bt.sim_stubs.world import (
     Area,
     Box,
@@ -346,6 +347,8 @@ def _check_overlaps(world: World, tolerance: float, solid_paths: list[str]) -> N
         for _, b in w.pieces()
     ]
     shrunk = [shape.buffer(-tolerance / 2.0) for *_, shape in boxes]
+    if not shrunk:
+        return  # nothing to overlap (and shapely's tree refuses an empty query)
     tree = STRtree(shrunk)
     containers = {s.id: s.inside for s in world.solids if s.inside}
     for i, j in zip(*tree.query(shrunk, predicate="intersects"), strict=True):
@@ -388,8 +391,29 @@ def load_world_file(path: Path) -> World:
     with located_problems(path, lines, WorldError):
         parser = _Parser(path)
         world, tolerance, check_overlaps = parser.world(data)
+        check_size(world)
         validate(world, tolerance, check_overlaps=check_overlaps)
     return world
+
+
+def check_size(world: World) -> None:
+    """The world's maps fit the memory budget (nava3_bt/limits.py): the simulator rasterises
+    the whole floor, so a 60 km area would ask for terabytes before anything ran."""
+    x0, y0, x1, y1 = world.bounds(margin=1.0)
+    width, height = x1 - x0, y1 - y0
+    if max(width, height) > MAX_WORLD_SIDE_M:
+        raise WorldProblem(
+            "areas",
+            f"the world spans {width:.0f} x {height:.0f} m: at most {MAX_WORLD_SIDE_M:g} m a side",
+        )
+    pixels = (width / MAP_IMAGE_RESOLUTION_M) * (height / MAP_IMAGE_RESOLUTION_M)
+    if pixels > MAX_MAP_PIXELS:
+        raise WorldProblem(
+            "areas",
+            f"the world spans {width:.0f} x {height:.0f} m: its maps would need {pixels:.2g}"
+            f" pixels at {MAP_IMAGE_RESOLUTION_M * 100:g} cm, over the limit of {MAX_MAP_PIXELS:.2g}"
+            " (about 16000 m2 of bounding box)",
+        )
 
 
 def load_world(name_or_path: str) -> World:

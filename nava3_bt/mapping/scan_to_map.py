@@ -15,6 +15,7 @@ import numpy as np
 from scipy import ndimage
 
 from nava3_bt.errors import MapError
+from nava3_bt.limits import MAX_WORLD_SIDE_M
 from nava3_bt.mapping.annotate import LabelledRegion, annotate_global_view
 from nava3_bt.mapping.grid import FREE, OCCUPIED, UNKNOWN, GridFrame, OccupancyGrid
 from nava3_bt.mapping.map_directory import MapBundle
@@ -87,6 +88,22 @@ def load_scan(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     if len(points) < 100:
         raise MapError(f"{path}: only {len(points)} points: not a scan of a building")
     return points, colours
+
+
+def check_extent(path: Path, points: np.ndarray) -> None:
+    """The scan fits the map limits (nava3_bt/limits.py): one stray point at 1e30 would make
+    the voxel grid overflow and the rasters need more memory than any machine has."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    span = high - low
+    if (span <= MAX_WORLD_SIDE_M).all():
+        return
+    centre = np.median(points, axis=0)
+    far = points[int(np.argmax(np.abs(points - centre).max(axis=1)))]
+    raise MapError(
+        f"{path}: the points span {span[0]:.3g} x {span[1]:.3g} x {span[2]:.3g} m, over the"
+        f" limit of {MAX_WORLD_SIDE_M:g} m a side; the farthest is at"
+        f" ({far[0]:.3g}, {far[1]:.3g}, {far[2]:.3g}) m: crop stray points first"
+    )
 
 
 def _ply_has_faces(path: Path) -> bool:
@@ -297,6 +314,7 @@ def scan_to_bundle(
     units = settings.units or detect_units(height)
     points *= UNIT_SCALES[units]
     report.up_axis, report.units = up, units
+    check_extent(path, points)
     began = step(f"axes and units (up {up}, {units})", began)
     points, colours = clean(points, colours, settings.voxel)
     report.points_kept = len(points)
