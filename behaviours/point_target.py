@@ -42,11 +42,17 @@ class PointTarget(MissionLeaf):
         call, self._call = self._call, None
         view = scan[self._index]
         intrinsics = view.frame.intrinsics
+        pointer = self.context.pointer
+        breaker = self.context.breaker("pointer", pointer.name)
         try:
             parsed = parse_points(
-                call.result(), intrinsics.width, intrinsics.height, self.context.pointer.convention
+                call.result(), intrinsics.width, intrinsics.height, pointer.convention
             )
         except Exception as exc:  # unreadable text, or the backend itself failed
+            if breaker.failure(str(exc) or type(exc).__name__):
+                # Every call failing is a broken pointer, not an empty room: say so and stop.
+                self.context.abort_reason = breaker.message
+                return self.fail(breaker.message)
             self._tries += 1
             self._unreadable += 1
             self.feedback_message = (
@@ -55,6 +61,7 @@ class PointTarget(MissionLeaf):
             if self._tries > self.context.settings.point_retries:
                 self._index, self._tries = self._index + 1, 0
             return Status.RUNNING
+        breaker.success()
         if not parsed.points:
             self._index, self._tries = self._index + 1, 0
             return Status.RUNNING

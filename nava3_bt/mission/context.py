@@ -10,6 +10,7 @@ from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
 from nava3_bt.drivers.camera import Camera
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
+from nava3_bt.models.breaker import Breaker
 from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
 from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.workers import WorkerPool
@@ -27,6 +28,9 @@ class MissionSettings:
     local_view_radius: float = 4.0  # m of map around the robot in the local view
     seed: int = 0
     use_base_navigation: bool = True  # a base with its own navigation gets the waypoints
+    # Simulation: wall-clock s the sim clock may stand still for model calls, in all
+    # (docs/reliability.md); None: as long as the mission timeout.
+    model_budget: float | None = None
 
 
 @dataclass
@@ -48,6 +52,14 @@ class MissionContext:
     topdown_frame: GridFrame | None = None
     settings: MissionSettings = field(default_factory=MissionSettings)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    # A leaf that finds the mission cannot go on (a tripped breaker) says why here; the
+    # runner ends the mission with it after the tick.
+    abort_reason: str = ""
+    breakers: dict[str, Breaker] = field(default_factory=dict)
+
+    def breaker(self, role: str, model: str) -> Breaker:
+        """The consecutive-failure count of the `role` backend, kept across leaves and scans."""
+        return self.breakers.setdefault(role, Breaker(role, model))
 
     def region(self, label: str) -> RegionOption | None:
         return next((r for r in self.regions if r.label == label), None)

@@ -59,7 +59,6 @@ class RobotMission(Mission):
                 f"{config.map_dir} has no regions: the global policy needs labelled rooms (nava3 map build"
                 " --regions ...), or run --variant no-map"
             )
-        reasoner = config.build_reasoner()
 
         def no_sim_pointer() -> PointingModel:
             raise UserError(
@@ -67,7 +66,9 @@ class RobotMission(Mission):
                 " (pointer: {backend: openai|transformers, ...}, docs/models.md)"
             )
 
+        # The pointer first: it is quick to refuse, the reasoner may load a model first.
         pointer = pointer or build_pointer(config.pointer, config.models, no_sim_pointer)
+        reasoner = config.build_reasoner()
         planner = GridPlanner(
             bundle.grid, PlannerSettings(robot_radius=self.profile.footprint_radius)
         )

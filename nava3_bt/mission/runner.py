@@ -38,6 +38,9 @@ class RunOutcome:
     tick_seconds: list[float] = field(default_factory=list)
     wall_time: float = 0.0
     mission_time: float = 0.0
+    reason: str = ""  # why the runner itself ended the mission (an abort, the model budget)
+    signal: int | None = None  # the signal that interrupted it (SIGINT, SIGTERM)
+    model_wait: float = 0.0  # s of wall time the sim clock stood still for model calls
 
     def tick_ms(self, quantile: float) -> float:
         return (
@@ -63,7 +66,13 @@ class MissionRunner:
         visitors: list[py_trees.visitors.VisitorBase] | None = None,
         observers: list[TickObserver] | None = None,
         max_ticks: int | None = None,
+        abort: Callable[[], str] | None = None,
+        model_budget: float | None = None,
     ) -> None:
+        """`abort`, asked after every tick: a reason ends the mission as failed (a tripped
+        model breaker). `model_budget`: in simulation, the wall-clock seconds the sim clock may
+        stand still for model calls in all, so a hanging model cannot stretch a mission for
+        hours while its mission clock shows seconds."""
         if rate_hz <= 0:
             raise ValueError("the tick rate must be positive")
         if sim_step is None and not isinstance(clock, WallClock):
@@ -80,9 +89,14 @@ class MissionRunner:
         self.compute = compute
         self.max_ticks = max_ticks
         self.observers = observers or []
+        self.abort = abort
+        self.model_budget = model_budget
+        self._model_wait = 0.0
         self._stop_requested = threading.Event()
+        self._signal: int | None = None
 
-    def request_stop(self) -> None:
+    def request_stop(self, signum: int | None = None) -> None:
+        self._signal = self._signal or signum
         self._stop_requested.set()
 
     def run(self) -> RunOutcome:
@@ -105,6 +119,10 @@ class MissionRunner:
                 if status in (Status.SUCCESS, Status.FAILURE):
                     outcome.status = "success" if status == Status.SUCCESS else "failure"
                     break
+                reason = self._abort_reason()
+                if reason:
+                    outcome.status, outcome.reason = "failure", reason
+                    break
                 if self._stop_requested.is_set() or (
                     self.max_ticks is not None and outcome.ticks >= self.max_ticks
                 ):
@@ -117,6 +135,7 @@ class MissionRunner:
                     self._wall_clock.sleep_until(next_deadline)
         except KeyboardInterrupt:
             outcome.status = "interrupted"
+            self._signal = self._signal or signal.SIGINT
         finally:
             # Every way out: pre-empt running leaves (they stop the base and cancel calls),
             # then stop the base ourselves in case a leaf could not.
@@ -125,7 +144,22 @@ class MissionRunner:
             self._restore_signal_handlers(previous)
             outcome.wall_time = time.perf_counter() - start_wall
             outcome.mission_time = self.clock.now() - start_clock
+            outcome.model_wait = self._model_wait
+            if outcome.status == "interrupted":
+                outcome.signal = self._signal
         return outcome
+
+    def _abort_reason(self) -> str:
+        if self.abort is not None:
+            reason = self.abort()
+            if reason:
+                return reason
+        if self.model_budget is not None and self._model_wait > self.model_budget:
+            return (
+                f"model time budget used up: the models took {self._model_wait:.0f} s of wall"
+                f" time (budget {self.model_budget:g} s per mission in simulation)"
+            )
+        return ""
 
     def _advance_sim(self) -> None:
         # Planning and rendering are short and CPU-bound: wait for them, so ticks do not
@@ -134,8 +168,10 @@ class MissionRunner:
             worker.wait_idle()
         busy = [w for w in self.workers if w.pending()]
         if busy:
+            began = time.perf_counter()
             for worker in busy:
                 worker.wait_idle(timeout=self.period)
+            self._model_wait += time.perf_counter() - began
             return  # sim time stands still while workers think
         assert self.sim_step is not None
         self.sim_step(self.period)
@@ -146,7 +182,7 @@ class MissionRunner:
         previous = {}
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous[signum] = signal.getsignal(signum)
-            signal.signal(signum, lambda *_: self._stop_requested.set())
+            signal.signal(signum, lambda number, _frame: self.request_stop(number))
         return previous
 
     @staticmethod

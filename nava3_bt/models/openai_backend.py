@@ -2,7 +2,8 @@
 (GPT-4o, Qwen-VL-Max, vLLM, SGLang, LM Studio, Ollama), through the `openai` client.
 
 Images go as base64 PNG data URLs. The API key is read from a named environment variable
-and never logged; neither are image bytes.
+and never logged; neither are image bytes. Replies and errors are redacted of the key (an
+endpoint may echo the request's headers), so nothing downstream can print or record it.
 """
 
 from __future__ import annotations
@@ -21,8 +22,10 @@ import numpy as np
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
 from nava3_bt.models.chat_reasoner import ChatReasoner, ModelError, user_message
-from nava3_bt.models.interfaces import LocalView, PointingModel
+from nava3_bt.models.goal_check import check_goal
+from nava3_bt.models.interfaces import GoalInference, LocalView, PointingModel, RegionOption
 from nava3_bt.models.prompts import Prompts
+from nava3_bt.redaction import redact, register_secret
 
 
 @dataclass(frozen=True)
@@ -57,6 +60,7 @@ class OpenAIChat:
             raise UserError(
                 f"the API key variable {self.endpoint.api_key_env} is not set (endpoint {self.endpoint.base_url})"
             )
+        register_secret(key)
         _check_reachable(self.endpoint.base_url)
         from openai import OpenAI
 
@@ -68,6 +72,12 @@ class OpenAIChat:
         )
 
     def complete(self, messages: list[dict[str, Any]], json_reply: bool = False) -> str:
+        try:
+            return redact(self._complete(messages, json_reply))
+        except ModelError as error:
+            raise ModelError(redact(str(error))) from None
+
+    def _complete(self, messages: list[dict[str, Any]], json_reply: bool) -> str:
         import openai
 
         options: dict[str, Any] = {}
@@ -88,6 +98,12 @@ class OpenAIChat:
         except openai.APIStatusError as exc:
             raise ModelError(f"{self.endpoint.model}: HTTP {exc.status_code}") from None
         except openai.APIConnectionError as exc:
+            if _hung_up(exc):
+                # It answered, then hung up: a crashed or overloaded server, not a wrong URL.
+                raise ModelError(
+                    f"{self.endpoint.model}: {self.endpoint.base_url} closed the connection"
+                    f" before the reply was complete ({exc.__cause__})"
+                ) from None
             raise ModelError(
                 f"{self.endpoint.model}: cannot reach {self.endpoint.base_url} ({exc})"
             ) from None
@@ -105,6 +121,17 @@ class OpenAIChat:
             self.usage.prompt_tokens += response.usage.prompt_tokens or 0
             self.usage.completion_tokens += response.usage.completion_tokens or 0
         return text
+
+
+def _hung_up(error: BaseException) -> bool:
+    """The server accepted the request and closed the connection mid-reply. By the transport's
+    class names: the client's HTTP library (httpx or its successor) is its own business."""
+    cause = error.__cause__ or error.__context__
+    while cause is not None:
+        if type(cause).__name__ in ("RemoteProtocolError", "ReadError", "ProtocolError"):
+            return True
+        cause = cause.__cause__ or cause.__context__
+    return False
 
 
 def _check_reachable(base_url: str) -> None:
@@ -179,3 +206,10 @@ class OpenAIReasoner(ChatReasoner):
 
     def __init__(self, chat: OpenAIChat, prompts: Prompts | None = None) -> None:
         super().__init__(chat, prompts, name=f"openai:{chat.endpoint.model}")
+
+    def infer_goal(
+        self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
+    ) -> GoalInference:
+        goal = super().infer_goal(instruction, regions, global_view)
+        check_goal(self.name, goal, regions)  # nonsense is a failure: the fallback answers
+        return goal

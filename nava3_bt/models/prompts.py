@@ -65,4 +65,35 @@ class Prompts:
             )
         if not all(isinstance(v, str) and v.strip() for v in overrides.values()):
             raise UserError("prompt templates must be non-empty text")
+        for name, template in overrides.items():
+            _check_placeholders(name, template)
         return dataclasses.replace(cls(), **overrides)
+
+
+# The fields each template is formatted with (the call sites in chat_reasoner and the backends).
+PLACEHOLDERS: dict[str, tuple[str, ...]] = {
+    "global_reasoning": ("instruction", "regions"),
+    "extraction": ("regions",),
+    "extraction_object": (),
+    "extraction_region": ("regions",),
+    "decide": ("target", "query", "region", "waypoints", "history"),
+    "point": ("query",),
+    "exploration_point": ("target",),
+}
+
+
+def _check_placeholders(name: str, template: str) -> None:
+    """Format the template once with its known fields: an unknown `{field}` or a stray brace
+    fails at start-up, not on every model call of the mission."""
+    fields = PLACEHOLDERS[name]
+    try:
+        template.format(**{f: "x" for f in fields})
+    except (KeyError, IndexError, ValueError, AttributeError) as exc:
+        known = ", ".join("{" + f + "}" for f in fields) or "none"
+        problem = (
+            f"unknown placeholder {{{exc.args[0]}}}" if isinstance(exc, KeyError) else str(exc)
+        )
+        raise UserError(
+            f"prompt template {name!r}: {problem} (its placeholders: {known}; write {{{{ }}}} for a"
+            " literal brace)"
+        ) from None

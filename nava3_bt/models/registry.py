@@ -18,11 +18,18 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from nava3_bt.errors import UserError
+from nava3_bt.limits import (
+    MODEL_MAX_TOKENS,
+    MODEL_RETRIES,
+    MODEL_TEMPERATURE,
+    MODEL_TIMEOUT_S,
+    within,
+)
 from nava3_bt.models.interfaces import PointingModel, ReasoningModel
+from nava3_bt.models.point_parsing import Convention
 from nava3_bt.models.prompts import Prompts
+from nava3_bt.yaml_document import read_document
 
 # Backend name -> (module, class), python-can's BACKENDS: modules import when used, so a
 # backend's heavy or optional dependencies only matter to those who pick it. Each class
@@ -43,16 +50,12 @@ SECTIONS = ("reasoner", "pointer", "prompts")
 
 
 def load_models_file(path: Path | None) -> dict[str, Any]:
+    """The models file, read with the document limits; its prompts are checked here, so a bad
+    template fails at start-up even when the backends that use it are not picked."""
     if path is None:
         return {}
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    except OSError as exc:
-        raise UserError(f"{path}: cannot read models file ({exc.strerror or exc})") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f":{mark.line + 1}" if mark else ""
-        raise UserError(f"{path}{where}: malformed YAML in models file") from None
+    data, _ = read_document(path, "models file", UserError, allow_empty=True)
+    data = data or {}
     if (
         not isinstance(data, dict)
         or set(data) - set(SECTIONS)
@@ -67,7 +70,38 @@ def load_models_file(path: Path | None) -> dict[str, Any]:
         or (isinstance(fallback, list) and all(isinstance(n, str) for n in fallback))
     ):
         raise UserError(f"{path}: reasoner.fallback is a backend name or a list of them")
+    try:
+        Prompts.from_config(data.get("prompts"))
+        _check_sections(data)
+    except UserError as error:
+        raise UserError(f"{path}: {error}") from None
     return data
+
+
+def _check_sections(data: dict[str, Any]) -> None:
+    """Each section's options against its backend, before anything loads (a model, an
+    embedder): a mistake in the file is found in milliseconds, not after a model load."""
+    for role, table in (("reasoner", REASONER_BACKENDS), ("pointer", POINTER_BACKENDS)):
+        section = data.get(role) or {}
+        backend = section.get("backend", "offline" if role == "reasoner" else SIM_POINTER)
+        if backend in table:
+            module, name = table[backend]
+            cls = getattr(importlib.import_module(module), name)
+            if cls.OPTIONS:
+                _options(section, cls.OPTIONS, cls.section)
+
+
+# Ranges of the numeric options any backend declares (nava3_bt/limits.py), by option name.
+OPTION_RANGES: dict[str, tuple[float, float]] = {
+    "timeout": MODEL_TIMEOUT_S,
+    "max_retries": MODEL_RETRIES,
+    "max_tokens": MODEL_MAX_TOKENS,
+    "max_new_tokens": MODEL_MAX_TOKENS,
+    "temperature": MODEL_TEMPERATURE,
+    "min_pixels": (1, 1e9),
+    "max_pixels": (1, 1e9),
+}
+CONVENTIONS = tuple(c.value for c in Convention)
 
 
 def _options(section: dict[str, Any], cls: type, where: str) -> dict[str, Any]:
@@ -94,6 +128,14 @@ def _options(section: dict[str, Any], cls: type, where: str) -> dict[str, Any]:
         )
         if not ok:
             raise UserError(f"{where}.{name}: expected {expected.__name__}, got {value!r}")
+        if expected is int and isinstance(value, float) and not value.is_integer():
+            raise UserError(f"{where}.{name}: expected a whole number, got {value!r}")
+        if name in OPTION_RANGES:
+            within(f"{where}.{name}", value, *OPTION_RANGES[name])
+        if name == "convention" and value not in CONVENTIONS:
+            raise UserError(
+                f"{where}.convention: expected one of {', '.join(CONVENTIONS)}, got {value!r}"
+            )
     return options
 
 
