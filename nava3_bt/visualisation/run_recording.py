@@ -24,6 +24,7 @@ import py_trees
 from nava3_bt.blackboard import KEYS, mission_value
 from nava3_bt.errors import UserError
 from nava3_bt.mission.context import MissionContext
+from nava3_bt.redaction import redact_value
 from nava3_bt.visualisation.tree_catalogue import walk
 
 
@@ -100,7 +101,8 @@ class RunRecorder:
         self._pose: tuple[float, float, float] | None = None
         self.lines: list[dict[str, Any]] = []
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
+            # Only the file's own folder: a typo in a path must not create a tree of folders.
+            path.parent.mkdir(exist_ok=True)
             self._file = path.open("w", encoding="utf-8")
         except OSError as error:
             raise UserError(
@@ -125,7 +127,7 @@ class RunRecorder:
 
     def _write(self, line: dict[str, Any]) -> None:
         self.lines.append(line)
-        self._file.write(json.dumps(line) + "\n")
+        self._file.write(json.dumps(redact_value(line)) + "\n")  # no configured key on disk
 
     def on_tick(self, tick: int) -> None:
         self._tick = tick

@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from nava3_bt.mapping.grid import GridFrame
+from nava3_bt.redaction import redact as redact_registered
 from nava3_bt.visualisation.run_recording import Recording
 
 SECRET_PATTERNS = (
@@ -26,9 +27,8 @@ SECRET_PATTERNS = (
 
 
 def redact(text: str, secrets: tuple[str, ...] = ()) -> str:
-    for secret in secrets:
-        if secret and len(secret) >= 4:
-            text = text.replace(secret, "[REDACTED]")
+    """`text` without the given secrets, every key a backend registered, and key-like tokens."""
+    text = redact_registered(text, secrets)
     for pattern in SECRET_PATTERNS:
         text = pattern.sub(lambda m: (m.group(1) if m.groups() else "") + "[REDACTED]", text)
     return text
