@@ -1,7 +1,9 @@
 """A small OpenAI-compatible chat-completions server on 127.0.0.1 for tests, with faults.
 
 Replies come from a script: each entry is the text to answer, or a fault: ("status", 500),
-("retry_after", 0) for a 429, ("hang", seconds), ("malformed",), ("no_choices",). A
+("retry_after", 0) for a 429, ("hang", seconds), ("malformed",), ("no_choices",),
+("close_mid_reply",) (half a body, then the connection closes), ("echo_headers",) (the
+request's headers, Authorization included, as the reply's text, as a careless proxy does). A
 `responder` callable, when set, answers everything the script does not.
 """
 
@@ -49,6 +51,19 @@ class FakeOpenAI:
                         return self._raw(200, b'{"id": "x", "choices": [')
                     if kind == "no_choices":
                         return self._send(200, {**_completion(""), "choices": []})
+                    if kind == "close_mid_reply":
+                        data = json.dumps(_completion("cut short")).encode()
+                        self.send_response(200)
+                        self.send_header("Content-Type", "application/json")
+                        self.send_header("Content-Length", str(len(data)))
+                        self.end_headers()
+                        self.wfile.write(data[: len(data) // 2])
+                        self.wfile.flush()
+                        self.close_connection = True
+                        return None
+                    if kind == "echo_headers":
+                        echoed = "; ".join(f"{k}: {v}" for k, v in self.headers.items())
+                        return self._send(200, _completion(echoed))
                 return self._send(200, _completion(step if isinstance(step, str) else "ok"))
 
             def _send(

@@ -92,7 +92,8 @@ def test_sigterm_ends_a_mission_with_the_base_stopped() -> None:
     time.sleep(15.0)  # set-up loads the world and the embedding model, then ReasonGoal waits
     process.send_signal(signal.SIGTERM)
     out, err = process.communicate(timeout=30)
-    assert process.returncode == 1, err
+    assert process.returncode == 143, err  # 128 + SIGTERM: interrupted, not a failed mission
+    assert "interrupted (SIGTERM)" in err
     report = json.loads(out.strip().splitlines()[-1])
     assert report["outcome"] == "interrupted" and report["failure_reason"] == "interrupted"
     assert report["path_length_m"] == 0.0
