@@ -1,11 +1,16 @@
-"""Accuracy and speed of the offline reasoner on demand instructions (closed vocabulary).
+"""Accuracy and speed of the offline reasoner on demand instructions.
 
-    python benchmarks/bench_reasoner.py [--data tests/data/demand_dev.jsonl]
+    python benchmarks/bench_reasoner.py [DATA.jsonl ...] [--show-misses]
+    taskset -c 0 python benchmarks/bench_reasoner.py   # latency on one core
 
-Reports top-1 accuracy (the chosen object is one of the acceptable answers) for the plain
-embedding baseline (instruction vs object names) and for the offline reasoner, and the
-time per instruction. The vocabulary is AI2-THOR's object types from the procthor wheel.
-The dev set is hand-written household demands, not the office world's objects.
+Reports top-1 and top-3 accuracy (an acceptable answer is first / among the first three)
+for the naive baseline (the instruction's embedding against the object names alone) and
+for the offline reasoner, per data file and world, and the reasoner's time per
+instruction. Rows of world "ai2thor" (the default) choose among AI2-THOR's object types
+from the procthor wheel (a closed vocabulary); rows of world "office" run as a mission
+does: the open knowledge base with the office's regions, scored against its categories.
+Default data: the out-of-distribution dev and test halves and the in-distribution
+regression set (tests/data/).
 """
 
 from __future__ import annotations
@@ -13,61 +18,114 @@ from __future__ import annotations
 import argparse
 import json
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from nava3_bt.models.offline_reasoner import OfflineReasoner, placement_priors, split_name
+from nava3_bt.models.interfaces import RegionOption
+from nava3_bt.models.object_knowledge import lookup
+from nava3_bt.models.offline_reasoner import OfflineReasoner, split_name
 from nava3_bt.models.sentence_embeddings import shared_embedder
+
+DATA = Path(__file__).parents[1] / "tests" / "data"
+DEFAULT_FILES = ("demand_ood_dev.jsonl", "demand_ood_test.jsonl", "demand_dev.jsonl")
 
 
 def ai2thor_vocabulary() -> list[str]:
-    import json as _json
     from importlib import resources
 
-    data = _json.loads(
+    data = json.loads(
         (resources.files("procthor") / "databases" / "placement-annotations.json").read_text()
     )
     skip = {"Doorframe", "Doorway", "Blinds", "Window", "RoomDecor", "TableTopDecor"}
     return sorted(k for k in data["instances"] if k not in skip)
 
 
+def office_world() -> tuple[list[str], list[RegionOption]]:
+    """The office's object categories and its labelled rooms and regions."""
+    from nava3_bt.sim_stubs.world_file import load_world
+    from nava3_bt.sim_stubs.world_map import labelled_regions
+
+    world = load_world("office")
+    regions = [RegionOption(r.label, r.level, r.polygon, r.room) for r in labelled_regions(world)]
+    return sorted({s.category for s in world.solids}), regions
+
+
+def correct(pick: str, answers: list[str]) -> bool:
+    """`pick` is an answer, or the knowledge-base object that an answer category counts as."""
+    entry = lookup(pick)
+    return any(pick == a or (entry is not None and entry.matches_category(a)) for a in answers)
+
+
+@dataclass
+class Tally:
+    rows: int = 0
+    top1: int = 0
+    top3: int = 0
+
+    def add(self, ranked: list[str], answers: list[str]) -> None:
+        self.rows += 1
+        self.top1 += correct(ranked[0], answers)
+        self.top3 += any(correct(p, answers) for p in ranked[:3])
+
+    def __str__(self) -> str:
+        n = max(self.rows, 1)
+        return f"top-1 {self.top1 / n:.3f}  top-3 {self.top3 / n:.3f}"
+
+
+def load_rows(path: Path) -> list[dict]:
+    rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    return [r for r in rows if "instruction" in r]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument(
-        "--data", type=Path, default=Path(__file__).parents[1] / "tests/data/demand_dev.jsonl"
-    )
+    parser.add_argument("data", nargs="*", type=Path)
     parser.add_argument("--show-misses", action="store_true")
     args = parser.parse_args()
-    rows = [json.loads(line) for line in args.data.read_text().splitlines() if line.strip()]
-    vocabulary = ai2thor_vocabulary()
-    assert placement_priors()
+    files = args.data or [DATA / name for name in DEFAULT_FILES]
     embedder = shared_embedder()
-    names = embedder.encode([split_name(v) for v in vocabulary])
-    start = time.perf_counter()
-    baseline = [
-        vocabulary[int(np.argmax(names @ embedder.encode([r["instruction"]])[0]))] for r in rows
-    ]
-    baseline_s = time.perf_counter() - start
-    reasoner = OfflineReasoner(embedder=embedder, vocabulary=vocabulary)
-    start = time.perf_counter()
-    ours = [reasoner.infer_goal(r["instruction"], [], None).target_object for r in rows]
-    ours_s = time.perf_counter() - start
-    for label, picks, seconds in (
-        ("embedding of names (baseline)", baseline, baseline_s),
-        ("offline reasoner", ours, ours_s),
-    ):
-        hits = sum(p in r["answers"] for p, r in zip(picks, rows, strict=True))
-        print(
-            f"{label:32} top-1 {hits}/{len(rows)} = {hits / len(rows):.1%}"
-            f"   {1000 * seconds / len(rows):.1f} ms/instruction"
-        )
-    if args.show_misses:
-        for pick, row in zip(ours, rows, strict=True):
-            if pick not in row["answers"]:
-                print(f"  miss: {row['instruction']!r} -> {pick} (want {row['answers']})")
+    household = ai2thor_vocabulary()
+    office_names, office_regions = office_world()
+    worlds = {
+        "ai2thor": (household, [], OfflineReasoner(embedder=embedder, vocabulary=household)),
+        "office": (office_names, office_regions, OfflineReasoner(embedder=embedder)),
+    }
+    name_vectors = {
+        w: embedder.encode([split_name(v) for v in vs]) for w, (vs, _, _) in worlds.items()
+    }
+    seconds, count = 0.0, 0
+    for path in files:
+        for world, (vocabulary, regions, reasoner) in worlds.items():
+            rows = [r for r in load_rows(path) if r.get("world", "ai2thor") == world]
+            if not rows:
+                continue
+            baseline, ours = Tally(), Tally()
+            for row in rows:
+                similarity = name_vectors[world] @ embedder.encode([row["instruction"]])[0]
+                baseline.add([vocabulary[i] for i in np.argsort(-similarity)[:3]], row["answers"])
+                start = time.perf_counter()
+                goal = reasoner.infer_goal(row["instruction"], regions, None)
+                seconds += time.perf_counter() - start
+                count += 1
+                ranked = [name for name, _ in goal.candidates] or [goal.target_object]
+                ours.add(ranked, row["answers"])
+                if args.show_misses and not correct(ranked[0], row["answers"]):
+                    print(
+                        f"  miss [{row.get('kind', '')}] {row['instruction']!r} -> {ranked[:3]}"
+                        f" (want {row['answers']})"
+                    )
+            print(
+                f"{path.name:24} {world:8} n={len(rows):3}   baseline {baseline}"
+                f"   |   reasoner {ours}"
+            )
+    print(
+        f"reasoner: {1000 * seconds / max(count, 1):.1f} ms/instruction (warm cache excluded"
+        " only for the candidates' own texts, embedded once per process)"
+    )
 
 
 if __name__ == "__main__":

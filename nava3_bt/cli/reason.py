@@ -122,6 +122,9 @@ def reason_command(args: argparse.Namespace) -> int:
                 "query": goal.query,
                 "regions": list(goal.ranked_regions),
                 "rationale": goal.rationale,
+                "confidence": goal.confidence,
+                # What drove the choice: each top candidate's score and the parts of it.
+                "candidates": reasoner.explain(text, regions),
             }
         except UnknownInstruction as exc:
             failures += 1
@@ -131,6 +134,8 @@ def reason_command(args: argparse.Namespace) -> int:
                 "query": None,
                 "regions": [],
                 "rationale": "",
+                "confidence": 0.0,
+                "candidates": [],
                 "error": str(exc),
             }
         if args.json:
@@ -139,8 +144,10 @@ def reason_command(args: argparse.Namespace) -> int:
             print(f"{text!r}: {result['error']}", file=sys.stderr)
         else:
             print(
-                f"{text!r} -> {result['target_object']} (query {result['query']!r}); regions: "
-                f"{', '.join(result['regions']) or '-'}\n  {result['rationale']}"
+                f"{text!r} -> {result['target_object']} (query {result['query']!r}, confidence "
+                f"{result['confidence']:.2f}); regions: "
+                f"{', '.join(result['regions']) or '-'}\n  {result['rationale']}\n  candidates: "
+                + ", ".join(f"{c['object']} {c['probability']:.2f}" for c in result["candidates"])
             )
     if args.instruction is not None and failures:
         return 1

@@ -34,6 +34,12 @@ class GoalInference:
     ranked_regions: tuple[str, ...]
     rationale: str
     raw_reply: str = ""
+    # How sure the reasoner is of target_object, 0-1 (the offline reasoner: its softmax
+    # probability); below about 0.5 a caller may ask for, or try, the alternatives.
+    confidence: float = 1.0
+    # Alternative targets, best first, as (object name, probability); the first is
+    # target_object. Empty when the backend gives no alternatives.
+    candidates: tuple[tuple[str, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -112,8 +118,10 @@ class PointingModel(abc.ABC):
     """The Pointing-VLM: answers with points as text, in the format its backend declares."""
 
     name: str = "pointer"
-    convention: str = "absolute"  # how to read its coordinates: "absolute" | "normalized"
+    convention: str = "absolute"  # how to read its coordinates (models/point_conventions.py)
     simulated: bool = False  # reads the simulator's truth: every report must say so
+    # Ask `verify` before a detection is projected: VLMs point at something when asked to.
+    verifies: bool = False
     section: ClassVar[str] = "pointer"
     OPTIONS: ClassVar[type | None] = None
 
@@ -130,3 +138,7 @@ class PointingModel(abc.ABC):
     @abc.abstractmethod
     def exploration_point(self, view: LocalView, target: str) -> str:
         """Raw model text with one point on the local map worth exploring next."""
+
+    def verify(self, frame: RGBDFrame, query: str) -> str:
+        """Raw model text answering whether `query` is in the frame ("yes"/"no" first)."""
+        raise NotImplementedError(f"{self.name} has no presence check")

@@ -19,7 +19,15 @@ from importlib import resources
 
 import numpy as np
 
-from nava3_bt.models.instruction_text import content_tokens, spatial_qualifier
+from nava3_bt.models.instruction_roles import (
+    HELD_DETERMINERS,
+    Roles,
+    acted_on,
+    determiner_before,
+    mask_phrase,
+    read_roles,
+)
+from nava3_bt.models.instruction_text import content_tokens, spatial_qualifier, stem
 from nava3_bt.models.interfaces import (
     Decision,
     ExplorationRecord,
@@ -36,6 +44,14 @@ NEED_WEIGHT = 2.0
 LEXICAL_WEIGHT = 0.1  # lexical score units (about 0-10) relative to cosine similarity (0-1)
 LABEL_SIMILARITY_WEIGHT = 0.5  # embedding similarity of object and region label, as a weak prior
 MIN_SIMILARITY = 0.3  # below this, with no word in common, nothing known serves the request
+# Role-aware scoring (tuned on tests/data/demand_ood_dev.jsonl, never on its test half).
+HELD_PENALTY = 0.35  # a named object the user already has is rarely the one they need
+NEGATED_PENALTY = 1.0  # "not the butter knife"
+SERVED_WEIGHT_NOT_HELD = 0.5  # "fry an egg": the rest of the sentence still counts, less
+VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
+BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
+TEMPERATURE = 0.08  # softmax temperature: the lowest log-loss on the dev half (calibrated)
+TOP_CANDIDATES = 5
 # Words too generic to tie a region label to a room type.
 GENERIC_PLACE_WORDS = frozenset(
     {"room", "area", "side", "left", "right", "end", "corner", "part", "floor"}
@@ -46,6 +62,33 @@ PLACEMENT_ROOMS = {
     "inBedrooms": "bedroom",
     "inBathrooms": "bathroom",
 }
+
+
+@lru_cache(maxsize=8192)
+def _tokens(text: str) -> tuple[str, ...]:
+    """content_tokens, memoised: candidate names and needs are tokenised on every request."""
+    return tuple(content_tokens(text))
+
+
+def _contiguous(phrase: tuple[str, ...], words: list[str]) -> bool:
+    n = len(phrase)
+    return any(tuple(words[i : i + n]) == phrase for i in range(len(words) - n + 1))
+
+
+def _surface(text: str, stemmed: str) -> str:
+    """The word of `text` whose stem is `stemmed` ("eggs" for "egg")."""
+    return next((w for w in re.findall(r"[a-z0-9]+", text) if stem(w) == stemmed), stemmed)
+
+
+@dataclass(frozen=True)
+class ScoreSheet:
+    """All candidates' scores for one instruction, and the named parts they add up from."""
+
+    total: np.ndarray
+    probability: np.ndarray  # softmax of total: the confidence reported with the choice
+    order: list[int]  # candidate indices, best first
+    parts: dict[str, np.ndarray]
+    unknown: bool  # open vocabulary and nothing relates to the instruction
 
 
 class UnknownInstruction(ValueError):
@@ -115,6 +158,8 @@ class OfflineReasoner(ReasoningModel):
             ]
         else:
             self.candidates = [Candidate(e.name, e.name, e) for e in self.knowledge]
+        self._text_matrix: np.ndarray | None = None  # every candidate text, embedded once
+        self._text_owner = np.zeros(0, dtype=int)
 
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
@@ -124,19 +169,41 @@ class OfflineReasoner(ReasoningModel):
             raise UnknownInstruction("the instruction is empty")
         qualifier = spatial_qualifier(text, [r.label for r in regions])
         object_text = text.lower().replace(qualifier, " ").strip() if qualifier else text
-        best, score = self._choose(object_text)
-        if score <= 0.0:
+        sheet = self.score(object_text, regions)
+        best = self.candidates[sheet.order[0]]
+        if sheet.total[sheet.order[0]] <= 0.0 or sheet.unknown:
             raise UnknownInstruction(f"no known object serves {instruction!r}")
         ranked, named = self._rank_regions(best, regions, text)
         query = f"{best.words} {qualifier}".strip()
         rationale = self._rationale(text, best, set(content_tokens(object_text)), ranked, named)
+        top = sheet.order[:TOP_CANDIDATES]
         return GoalInference(
             target_object=best.name,
             query=query,
             ranked_regions=tuple(ranked),
             rationale=rationale,
             raw_reply=rationale,
+            confidence=round(float(sheet.probability[top[0]]), 4),
+            candidates=tuple(
+                (self.candidates[i].name, round(float(sheet.probability[i]), 4)) for i in top
+            ),
         )
+
+    def explain(self, instruction: str, regions: list[RegionOption]) -> list[dict[str, object]]:
+        """The top candidates with their score and the parts it is made of (for `nava3 reason`)."""
+        text = " ".join(instruction.split())
+        qualifier = spatial_qualifier(text, [r.label for r in regions])
+        object_text = text.lower().replace(qualifier, " ").strip() if qualifier else text
+        sheet = self.score(object_text, regions)
+        return [
+            {
+                "object": self.candidates[i].name,
+                "score": round(float(sheet.total[i]), 4),
+                "probability": round(float(sheet.probability[i]), 4),
+                "drivers": {k: round(float(v[i]), 4) for k, v in sheet.parts.items() if v[i]},
+            }
+            for i in sheet.order[:TOP_CANDIDATES]
+        ]
 
     def decide(
         self,
@@ -159,46 +226,150 @@ class OfflineReasoner(ReasoningModel):
         )
 
     # -- the target object -------------------------------------------------------------
-    def _choose(self, object_text: str) -> tuple[Candidate, float]:
-        """The best candidate and its score; a score <= 0 means nothing fits."""
-        tokens = set(content_tokens(object_text))
-        lexical = np.array([self._lexical(c, tokens) for c in self.candidates])
+    def score(self, object_text: str, regions: list[RegionOption]) -> ScoreSheet:
+        """Every candidate's score, split into the parts that make it up.
+
+        base: the instruction's similarity to the candidate's names and needs plus word
+        overlap, read on the text without its negated spans and with words in a verb's
+        place ("watch the game") not counted as names. held: a named object the user has
+        ("this apple core") loses to what serves the rest of the sentence ("throw away
+        it"), which every other candidate is also scored on. negated: named in a negated
+        span. building: no room of this building holds such an object (open vocabulary).
+        """
+        roles = read_roles(object_text)
+        verbs = {stem(v) for v in roles.verbs}
+        tokens = set(content_tokens(roles.positive))
+        lexical = np.array([self._lexical(c, tokens, verbs) for c in self.candidates])
+        count = len(self.candidates)
+        parts: dict[str, np.ndarray] = {}
         if self.embedder is None:
-            best = int(np.argmax(lexical))
-            return self.candidates[best], float(lexical[best])
-        semantic = self._semantic(object_text)
-        scores = semantic + LEXICAL_WEIGHT * lexical
-        best = int(np.argmax(scores))
-        if not self.closed_vocabulary and lexical[best] <= 0.0 and semantic[best] < MIN_SIMILARITY:
-            return self.candidates[best], 0.0  # open vocabulary: say so rather than guess
-        return self.candidates[best], float(scores[best])
+            parts["lexical"] = lexical
+        else:
+            semantic = self._semantic(roles.positive)
+            parts["similarity"] = semantic
+            parts["lexical"] = LEXICAL_WEIGHT * lexical
+        base = sum(parts.values())
+        unknown = (
+            self.embedder is not None
+            and not self.closed_vocabulary
+            and lexical.max() <= 0.0
+            and parts["similarity"].max() < MIN_SIMILARITY
+        )
+        mentions = self._mentions(roles, tokens - verbs)
+        held = np.zeros(count)
+        served = np.zeros(count)
+        if mentions and not roles.locating:
+            masked = roles.positive
+            owned = False
+            for index, phrase in mentions:
+                determiner = determiner_before(roles.positive, phrase)
+                if (
+                    roles.holding
+                    or determiner in HELD_DETERMINERS
+                    or acted_on(roles.positive, phrase)
+                ):
+                    held[index] = -HELD_PENALTY
+                    owned = True
+                masked = mask_phrase(masked, phrase)
+            if self.embedder is not None and masked != roles.positive:
+                masked_tokens = set(content_tokens(masked))
+                others = self._semantic(masked) + LEXICAL_WEIGHT * np.array(
+                    [self._lexical(c, masked_tokens, verbs) for c in self.candidates]
+                )
+                mentioned = [i for i, _ in mentions]
+                others[mentioned] = -np.inf
+                weight = 1.0 if owned else SERVED_WEIGHT_NOT_HELD
+                served = weight * np.maximum(others - base, 0.0)
+        parts["served by the rest"] = served
+        parts["held"] = held
+        negated = np.zeros(count)
+        for span in roles.negated:
+            # The object the span names ("butter knife", not "knife"); failing that, any
+            # object sharing a word with it ("the salt" -> salt shaker).
+            span_roles = read_roles(span)
+            span_tokens = set(content_tokens(span))
+            named = self._mentions(span_roles, span_tokens) or [
+                (i, "")
+                for i, c in enumerate(self.candidates)
+                if set(_tokens(c.words)) & span_tokens
+            ]
+            for i, _ in named:
+                negated[i] = -NEGATED_PENALTY
+        verb = np.zeros(count)
+        for i, c in enumerate(self.candidates):
+            if c.words in roles.verbs:  # "watch the game": a verb, not the watch
+                verb[i] = -VERB_PENALTY
+        parts["verb, not object"] = verb
+        parts["negated"] = negated
+        building = np.zeros(count)
+        if not self.closed_vocabulary and regions:
+            building = np.array(
+                [
+                    0.0 if self._in_building(c, regions) else -BUILDING_PENALTY
+                    for c in self.candidates
+                ]
+            )
+        parts["building"] = building
+        total = base + served + held + negated + verb + building
+        order = [int(i) for i in np.argsort(-total, kind="stable")]
+        exp = np.exp((total - total.max()) / TEMPERATURE)
+        return ScoreSheet(total, exp / exp.sum(), order, parts, unknown)
+
+    def _mentions(self, roles: Roles, tokens: set[str]) -> list[tuple[int, str]]:
+        """Candidates named in the instruction, longest names only, with the words used."""
+        words = content_tokens(roles.positive)
+        found: list[tuple[int, str, tuple[str, ...]]] = []
+        for index, candidate in enumerate(self.candidates):
+            entry = candidate.entry
+            for name in (candidate.words, *(entry.names if entry else ())):
+                name_tokens = _tokens(name)
+                if name_tokens and set(name_tokens) <= tokens and _contiguous(name_tokens, words):
+                    found.append((index, name_tokens[-1], name_tokens))
+                    break
+        longest = [
+            (i, last)
+            for i, last, t in found
+            if not any(set(t) < set(other) for _, _, other in found)
+        ]
+        return [(i, _surface(roles.positive, last)) for i, last in longest]
+
+    def _in_building(self, candidate: Candidate, regions: list[RegionOption]) -> bool:
+        """Whether any room here is one the object is usually found in (unknown counts as yes)."""
+        known = candidate.entry is not None and bool(candidate.entry.rooms)
+        if not known and not placement_priors().get(candidate.words):
+            return True
+        return any(self._room_prior(candidate, r.label) > 0.0 for r in regions)
 
     def _semantic(self, object_text: str) -> np.ndarray:
         assert self.embedder is not None
-        texts = [t for c in self.candidates for t in c.texts]
-        vectors = self.embedder.encode([object_text, *texts])
-        similarity = vectors[1:] @ vectors[0]
-        scores, start = [], 0
-        for candidate in self.candidates:
-            count = len(candidate.texts)
-            scores.append(float(similarity[start : start + count].max()))
-            start += count
-        return np.asarray(scores)
+        if self._text_matrix is None:
+            texts = [t for c in self.candidates for t in c.texts]
+            self._text_matrix = self.embedder.encode(texts)
+            self._text_owner = np.repeat(
+                np.arange(len(self.candidates)), [len(c.texts) for c in self.candidates]
+            )
+        similarity = self._text_matrix @ self.embedder.encode([object_text])[0]
+        scores = np.full(len(self.candidates), -1.0)
+        np.maximum.at(scores, self._text_owner, similarity)
+        return scores
 
     @staticmethod
-    def _lexical(candidate: Candidate, tokens: set[str]) -> float:
-        def best(phrases: tuple[str, ...], weight: float) -> float:
+    def _lexical(candidate: Candidate, tokens: set[str], verbs: set[str] = frozenset()) -> float:
+        """Word overlap with names (words in a verb's place excluded) and with needs."""
+
+        def best(phrases: tuple[str, ...], weight: float, seen: set[str]) -> float:
             top = 0.0
             for phrase in phrases:
-                words = set(content_tokens(phrase))
+                words = set(_tokens(phrase))
                 if words:
-                    hits = len(words & tokens)
+                    hits = len(words & seen)
                     top = max(top, weight * hits * hits / len(words))
             return top
 
         entry = candidate.entry
         names = (candidate.words, *(entry.names if entry else ()))
-        return best(names, NAME_WEIGHT) + (best(entry.needs, NEED_WEIGHT) if entry else 0.0)
+        name_score = best(names, NAME_WEIGHT, tokens - verbs)
+        return name_score + (best(entry.needs, NEED_WEIGHT, tokens) if entry else 0.0)
 
     # -- the regions -------------------------------------------------------------------
     def _rank_regions(
@@ -225,13 +396,13 @@ class OfflineReasoner(ReasoningModel):
     @staticmethod
     def _room_prior(target: Candidate, label: str) -> float:
         """How usual the object is in a room with this label: KB rooms first, then procthor's."""
-        words = set(content_tokens(label)) - GENERIC_PLACE_WORDS
+        words = set(_tokens(label)) - GENERIC_PLACE_WORDS
         if not words:
             return 0.0
         entry = target.entry
         if entry is not None:
             for rank, room in enumerate(entry.rooms):
-                room_words = set(content_tokens(room)) - GENERIC_PLACE_WORDS
+                room_words = set(_tokens(room)) - GENERIC_PLACE_WORDS
                 if room_words and (room_words <= words or words <= room_words):
                     return 2.0 + (len(entry.rooms) - rank) / len(entry.rooms)
         placements = placement_priors().get(target.words) or (
@@ -239,7 +410,7 @@ class OfflineReasoner(ReasoningModel):
         )
         if placements:
             for room, value in placements.items():
-                if set(content_tokens(room)) - GENERIC_PLACE_WORDS <= words:
+                if set(_tokens(room)) - GENERIC_PLACE_WORDS <= words:
                     return value
         return 0.0
 
@@ -248,11 +419,7 @@ class OfflineReasoner(ReasoningModel):
         text: str, target: Candidate, tokens: set[str], ranked: list[str], named: list[str]
     ) -> str:
         entry = target.entry
-        serves = (
-            next((n for n in entry.needs if set(content_tokens(n)) & tokens), None)
-            if entry
-            else None
-        )
+        serves = next((n for n in entry.needs if set(_tokens(n)) & tokens), None) if entry else None
         why = f"it serves '{serves}'" if serves else "it best matches the request"
         rooms = ", ".join(entry.rooms[:3]) if entry else "places like the ones ranked first"
         where = (
