@@ -240,6 +240,12 @@ CASES: list[tuple[str, dict[str, str], list[str], str]] = [
     # Maps.
     ("map-build-far-point", {}, ["map-build-far-point"], "over the limit of 1000 m a side"),
     ("map-build-missing", {}, ["map", "build", "{tmp}/none.ply", "--out", "{tmp}/m"], "no such"),
+    (
+        "map-build-not-a-ply",
+        {"scan.ply": "garbage"},
+        ["map", "build", "{scan.ply}", "--out", "{tmp}/m"],
+        "not a readable .ply file: RPly: Wrong magic number",  # the library's noise, quoted
+    ),
 ]
 
 
@@ -288,8 +294,9 @@ def _argv(argv: list[str], files: dict[str, Path], tmp: Path, office_map: Path) 
     ("files", "argv", "problem"), [c[1:] for c in CASES], ids=[c[0] for c in CASES]
 )
 def test_a_bad_input_is_one_line_and_exit_2_within_5_s(
-    files: dict[str, str], argv: list[str], problem: str, tmp_path: Path, office_map, capsys
+    files: dict[str, str], argv: list[str], problem: str, tmp_path: Path, office_map, capfd
 ) -> None:
+    """capfd, not capsys: C libraries (open3d's RPly) write to file descriptor 2 directly."""
     paths = {}
     for name, text in files.items():
         paths[name] = tmp_path / name
@@ -304,7 +311,7 @@ def test_a_bad_input_is_one_line_and_exit_2_within_5_s(
     except SystemExit as exit:  # argparse's own errors: its usage, then one error line
         status = exit.code
     seconds = time.monotonic() - began
-    captured = capsys.readouterr()
+    captured = capfd.readouterr()
     errors = [line for line in captured.err.splitlines() if "error:" in line]
     problem = problem.replace("{tmp}", str(tmp_path))
     assert status == 2, captured.err

@@ -5,9 +5,13 @@ occupancy grid, render a top-down colour image and the annotated global view."""
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,7 +70,22 @@ def load_scan(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
     suffix = path.suffix.lower()
     if suffix not in SCAN_SUFFIXES:
         raise MapError(f"{path}: unknown scan format {suffix!r}: use {', '.join(SCAN_SUFFIXES)}")
-    points = colours = None
+    with _native_stderr() as library_said:
+        points, colours = _read_scan(o3d, path, suffix)
+    if points.size == 0:
+        said = f": {library_said[0]}" if library_said else ""
+        raise MapError(
+            f"{path}: no points could be read (empty, or not a readable {suffix} file{said})"
+        )
+    finite = np.isfinite(points).all(axis=1)
+    points = points[finite]
+    colours = colours[finite] if colours is not None and len(colours) == len(finite) else None
+    if len(points) < 100:
+        raise MapError(f"{path}: only {len(points)} points: not a scan of a building")
+    return points, colours
+
+
+def _read_scan(o3d, path: Path, suffix: str) -> tuple[np.ndarray, np.ndarray | None]:
     if suffix in MESH_SUFFIXES or (suffix == ".ply" and _ply_has_faces(path)):
         mesh = o3d.io.read_triangle_mesh(str(path))
         if len(mesh.triangles) > 0:
@@ -74,20 +93,28 @@ def load_scan(path: Path) -> tuple[np.ndarray, np.ndarray | None]:
             area = mesh.get_surface_area()
             count = int(min(3_000_000, max(len(mesh.vertices), area / 0.0004)))
             cloud = mesh.sample_points_uniformly(number_of_points=max(count, 1000))
-            points = np.asarray(cloud.points)
             colours = np.asarray(cloud.colors) if cloud.has_colors() else None
-    if points is None:
-        cloud = o3d.io.read_point_cloud(str(path))
-        points = np.asarray(cloud.points)
-        colours = np.asarray(cloud.colors) if cloud.has_colors() else None
-    if points.size == 0:
-        raise MapError(f"{path}: no points could be read (empty, or not a readable {suffix} file)")
-    finite = np.isfinite(points).all(axis=1)
-    points = points[finite]
-    colours = colours[finite] if colours is not None and len(colours) == len(finite) else None
-    if len(points) < 100:
-        raise MapError(f"{path}: only {len(points)} points: not a scan of a building")
-    return points, colours
+            return np.asarray(cloud.points), colours
+    cloud = o3d.io.read_point_cloud(str(path))
+    return np.asarray(cloud.points), (np.asarray(cloud.colors) if cloud.has_colors() else None)
+
+
+@contextlib.contextmanager
+def _native_stderr() -> Iterator[list[str]]:
+    """Hold what C libraries (open3d's RPly, OpenCV) write straight to file descriptor 2, so
+    our one-line message comes first; the lines are handed back for that message to quote."""
+    said: list[str] = []
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile(mode="w+b") as held:
+        os.dup2(held.fileno(), 2)
+        try:
+            yield said
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            held.seek(0)
+            said.extend(line.strip() for line in held.read().decode(errors="replace").splitlines())
 
 
 def check_extent(path: Path, points: np.ndarray) -> None:
