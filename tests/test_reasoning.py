@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from nava3_bt.models.instruction_text import content_tokens, spatial_qualifier
@@ -97,22 +98,90 @@ def test_room_priors_come_from_procthor_for_household_rooms(reasoner: OfflineRea
     assert reasoner.infer_goal("the toilet is blocked", rooms, None).ranked_regions[0] == "Bathroom"
 
 
-def test_demand_dev_set_beats_the_plain_embedding_baseline() -> None:
-    """Hand-written household demands over AI2-THOR's vocabulary (not the office's objects)."""
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "benchmarks/bench_reasoner.py")],
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
-    assert result.returncode == 0, result.stderr
-    accuracy = {}
-    for line in result.stdout.splitlines():
-        label, _, rest = line.partition(" top-1 ")
-        if rest:
-            accuracy[label.strip()] = float(rest.split("=")[1].split("%")[0]) / 100
-    assert accuracy["offline reasoner"] >= 0.8
-    assert accuracy["offline reasoner"] > accuracy["embedding of names (baseline)"]
+def _accuracy(data: str) -> dict[tuple[str, str], tuple[float, float]]:
+    """(world, "baseline" | "reasoner") -> top-1 per world of one data file."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import bench_reasoner
+
+    embedder = shared_embedder()
+    household = bench_reasoner.ai2thor_vocabulary()
+    office, regions = bench_reasoner.office_world()
+    setups = {
+        "ai2thor": (household, [], OfflineReasoner(embedder=embedder, vocabulary=household)),
+        "office": (office, regions, OfflineReasoner(embedder=embedder)),
+    }
+    out = {}
+    for world, (vocabulary, places, reasoner) in setups.items():
+        rows = [
+            r
+            for r in bench_reasoner.load_rows(ROOT / "tests" / "data" / data)
+            if r.get("world", "ai2thor") == world
+        ]
+        if not rows:
+            continue
+        names = embedder.encode([split_name(v) for v in vocabulary])
+        baseline = ours = 0
+        for row in rows:
+            guess = vocabulary[int(np.argmax(names @ embedder.encode([row["instruction"]])[0]))]
+            baseline += bench_reasoner.correct(guess, row["answers"])
+            pick = reasoner.infer_goal(row["instruction"], places, None).target_object
+            ours += bench_reasoner.correct(pick, row["answers"])
+        out[(world, "baseline")] = baseline / len(rows)
+        out[(world, "reasoner")] = ours / len(rows)
+    return out
+
+
+def test_in_distribution_regression_set() -> None:
+    """demand_dev.jsonl is in the knowledge file's own phrasing: a regression check only."""
+    accuracy = _accuracy("demand_dev.jsonl")
+    assert accuracy[("ai2thor", "reasoner")] >= 0.85
+
+
+@pytest.mark.parametrize(
+    ("data", "floors"),
+    [
+        # Measured 0.715 / 0.892 (dev) and 0.669 / 0.811 (frozen test); floors a little below.
+        ("demand_ood_dev.jsonl", {"ai2thor": 0.68, "office": 0.85}),
+        ("demand_ood_test.jsonl", {"ai2thor": 0.63, "office": 0.77}),
+    ],
+)
+def test_out_of_distribution_sets_beat_the_naive_baseline(data: str, floors: dict) -> None:
+    """Instructions written without the knowledge file: a clear margin over names alone."""
+    accuracy = _accuracy(data)
+    for world, floor in floors.items():
+        assert accuracy[(world, "reasoner")] >= floor, (world, accuracy)
+        assert accuracy[(world, "reasoner")] >= accuracy[(world, "baseline")] + 0.15, world
+
+
+HOUSEHOLD = ["Apple", "GarbageCan", "Egg", "Pan", "Watch", "Television", "Knife", "ButterKnife"]
+
+
+@pytest.mark.parametrize(
+    ("instruction", "target"),
+    [
+        ("Throw away this apple core", "GarbageCan"),  # held: the bin serves the need
+        ("I would like to fry an egg", "Pan"),  # acted on: any egg, the pan serves
+        ("I want to eat an apple", "Apple"),  # ... unless nothing else serves the act
+        ("I want to watch the game", "Television"),  # "watch" in a verb's place
+        ("I need a knife, but not the butter knife", "Knife"),  # negated span
+        ("Bring me my apple", "Apple"),  # a request for the thing itself
+    ],
+)
+def test_roles(instruction: str, target: str) -> None:
+    closed = OfflineReasoner(embedder=shared_embedder(), vocabulary=HOUSEHOLD)
+    goal = closed.infer_goal(instruction, [], None)
+    assert goal.target_object == target
+    assert goal.candidates[0][0] == target and goal.confidence == goal.candidates[0][1]
+    assert 0.0 < goal.confidence <= 1.0
+    assert [p for _, p in goal.candidates] == sorted((p for _, p in goal.candidates), reverse=True)
+
+
+def test_an_object_this_building_lacks_loses_to_one_it_has() -> None:
+    rooms = [RegionOption(label, "room", ()) for label in ("Tea Room", "Meeting Room A")]
+    reasoner = OfflineReasoner(embedder=shared_embedder())
+    sheet = reasoner.score("I want to lie down", rooms)
+    parts = {c.name: sheet.parts["building"][i] for i, c in enumerate(reasoner.candidates)}
+    assert parts["bed"] < 0.0 and parts["sofa"] == 0.0
 
 
 def _nava3(*args: str) -> subprocess.CompletedProcess:
@@ -146,6 +215,10 @@ def test_nava3_reason_batch_keeps_input_order_and_restricts_to_objects(tmp_path:
     assert [r["target_object"] for r in rows] == ["coffee machine", "sink", "sofa"]
     assert rows[0]["regions"][0] == "Tea Room"
     assert set(rows[0]) >= {"instruction", "target_object", "query", "regions", "rationale"}
+    # The explanation: the top candidates' scores and the parts that drove them.
+    top = rows[0]["candidates"][0]
+    assert top["object"] == "coffee machine" and top["probability"] == rows[0]["confidence"]
+    assert top["drivers"]["similarity"] > 0.0
 
 
 @pytest.mark.parametrize(
