@@ -207,3 +207,19 @@ def test_a_signal_mid_mission_closes_the_driver_and_exits_128_plus_its_number(
     assert result["last"] == [0.0, 0.0] and result["late"] == 0, result
     report = json.loads(out.strip().splitlines()[-1])
     assert report["outcome"] == "interrupted" and report["failure_reason"] == "interrupted"
+
+
+def test_sigterm_during_start_up_exits_143_without_a_traceback() -> None:
+    """Before the runner's own handler is installed (loading the world and the models), a
+    SIGTERM unwinds like Ctrl-C: every `finally` runs, and the status is 143, not -15."""
+    child = subprocess.Popen(
+        [sys.executable, "-m", "nava3_bt.cli", *CHILD_ARGS],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    time.sleep(6.0)  # imports done; the world, the map and the embedder are loading
+    child.send_signal(signal.SIGTERM)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 143, err
+    assert "nava3: interrupted (SIGTERM)" in err and "Traceback" not in err
