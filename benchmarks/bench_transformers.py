@@ -48,18 +48,18 @@ def main() -> None:
             timestamp=0.0,
         )
         query = "coffee machine"
+        text = pointer.prompts.point.format(query=query, format=pointer.preset.suffix)
         batch = qwen.inputs(
             [
                 {
                     "role": "user",
                     "content": [
                         {"type": "image", "image": rgb},
-                        {"type": "text", "text": pointer.prompts.point.format(query=query)},
+                        {"type": "text", "text": text},
                     ],
                 }
             ]
         )
-        text = pointer.prompts.point.format(query=query)
         messages = [
             {"role": "user", "content": [{"type": "image"}, {"type": "text", "text": text}]}
         ]

@@ -51,16 +51,36 @@ def test_a_scripted_reply_survives_resize_and_back_within_a_pixel(checkpoint, mo
     tokens = qwen.processor.tokenizer(script, return_tensors="pt")["input_ids"]
     real_generate = qwen.model.generate
 
+    prompts: list[str] = []
+
     def scripted(**batch):
         import torch
 
         assert real_generate is not None and "pixel_values" in batch
+        prompts.append(qwen.processor.tokenizer.decode(batch["input_ids"][0]))
         return torch.cat([batch["input_ids"], tokens], dim=1)
 
     monkeypatch.setattr(qwen.model, "generate", scripted)
-    answer = TransformersPointer(qwen).point(_frame(), "cup")
+    pointer = TransformersPointer(qwen)
+    assert pointer.preset.name == "resized"  # the backend's default convention
+    answer = pointer.point(_frame(), "cup")
     ((x, y),) = parse_points(answer, 640, 480, "absolute").points
     assert abs(x - original[0]) <= 1.0 and abs(y - original[1]) <= 1.0
+    # The prompt asked for what was read: Qwen's pixel JSON, not RoboPoint's 0-1 tuples.
+    assert "point_2d" in prompts[0] and "between 0 and 1" not in prompts[0]
+    assert "not visible" in prompts[0]
+
+
+def test_a_not_visible_reply_is_not_seen_and_the_presence_check_is_asked(
+    checkpoint, monkeypatch
+) -> None:
+    qwen = QwenVL(LocalCheckpoint(path=checkpoint, dtype="float32"))
+    replies = iter(["[]", "no, there is none"])
+    monkeypatch.setattr(qwen, "run", lambda batch: next(replies))
+    pointer = TransformersPointer(qwen)
+    assert pointer.verifies  # on by default for the local backend
+    assert parse_points(pointer.point(_frame(), "cup"), 640, 480, "absolute").points == ()
+    assert pointer.verify(_frame(), "cup") == "no, there is none"
 
 
 def test_bad_checkpoints_are_clear_errors(tmp_path) -> None:

@@ -75,6 +75,8 @@ def point_command(args: argparse.Namespace) -> int:
         timestamp=0.0,
     )
     reply = pointer.point(frame, args.query)
+    preset = getattr(pointer, "preset", None)  # the backend's point convention
+    convention = f"{preset.name} ({preset.family})" if preset else pointer.convention
     try:
         parsed = parse_points(reply, width, height, pointer.convention)
         points, error = list(parsed.points), ""
@@ -93,6 +95,7 @@ def point_command(args: argparse.Namespace) -> int:
             json.dumps(
                 {
                     "pointer": pointer.name,
+                    "convention": preset.name if preset else pointer.convention,
                     "query": args.query,
                     "reply": reply,
                     "points": points,
@@ -103,6 +106,7 @@ def point_command(args: argparse.Namespace) -> int:
         )
     else:
         print(f"{pointer.name} replied: {reply}")
+        print(f"point convention: {convention}")
         print(
             f"points (pixels of the {width}x{height} image): {points or 'none'}"
             + (f" ({error})" if error else "")

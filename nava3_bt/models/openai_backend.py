@@ -24,6 +24,7 @@ from nava3_bt.errors import UserError
 from nava3_bt.models.chat_reasoner import ChatReasoner, ModelError, user_message
 from nava3_bt.models.goal_check import check_goal
 from nava3_bt.models.interfaces import GoalInference, LocalView, PointingModel, RegionOption
+from nava3_bt.models.point_conventions import preset
 from nava3_bt.models.prompts import Prompts
 from nava3_bt.redaction import redact, register_secret
 
@@ -38,7 +39,10 @@ class OpenAIEndpoint:
     max_tokens: int = 400
     temperature: float = 0.0
     json_mode: bool = True  # ask for JSON with response_format when extracting
-    convention: str = "normalized"  # how the pointing replies' coordinates are to be read
+    # Pointer only: the point-convention preset (models/point_conventions.py), which sets both
+    # the answer format the prompt asks for and how the reply is read; RoboPoint's by default.
+    convention: str = "normalized"
+    verify: bool = True  # pointer only: a yes/no presence check before a detection is used
 
 
 @dataclass
@@ -183,15 +187,22 @@ class OpenAIPointer(PointingModel):
         self.chat = chat
         self.prompts = prompts or Prompts()
         self.name = f"openai:{chat.endpoint.model}"
-        self.convention = chat.endpoint.convention
+        self.preset = preset(chat.endpoint.convention)
+        self.convention = self.preset.convention.value
+        self.verifies = chat.endpoint.verify
         self.usage = chat.usage
 
     def point(self, frame: RGBDFrame, query: str) -> str:
-        return self.chat.complete([user_message(self.prompts.point.format(query=query), frame.rgb)])
+        text = self.prompts.point.format(query=query, format=self.preset.suffix)
+        return self.chat.complete([user_message(text, frame.rgb)])
 
     def exploration_point(self, view: LocalView, target: str) -> str:
+        text = self.prompts.exploration_point.format(target=target, format=self.preset.suffix)
+        return self.chat.complete([user_message(text, view.image)])
+
+    def verify(self, frame: RGBDFrame, query: str) -> str:
         return self.chat.complete(
-            [user_message(self.prompts.exploration_point.format(target=target), view.image)]
+            [user_message(self.prompts.verify.format(query=query), frame.rgb)]
         )
 
 

@@ -4,6 +4,7 @@ Formats (see ../shared/reference/vlm-formats.md):
 - tuple lists, RoboPoint / NavA3 / RoboBrain: ``[(0.46, 0.52), (0.49, 0.52)]``; a 4-tuple is a box;
 - Qwen2.5-VL JSON, in or out of a code fence: ``[{"point_2d": [x, y], "label": "cup"}]`` or
   ``[{"bbox_2d": [x1, y1, x2, y2]}]``;
+- Gemini JSON: ``[{"point": [y, x], "label": "cup"}]`` (read with Convention.YX_THOUSANDTHS);
 - Qwen XML: ``<points x1="..." y1="..." x2="..." y2="..." alt="...">phrase</points>``, ``<point x=".." y="..">``;
 - an explicit "nothing here": ``[]``, "none", "no".
 
@@ -30,6 +31,8 @@ class Convention(str, Enum):
     ABSOLUTE = "absolute"  # pixels of the original image
     RESIZED = "resized"  # pixels of the image after Qwen's smart_resize
     THOUSANDTHS = "0-1000"  # Qwen2-VL's 0-1000 grid
+    PERCENT = "percent"  # Molmo: 0-100 of the image
+    YX_THOUSANDTHS = "yx-1000"  # Gemini: [y, x] on a 0-1000 grid, y first
 
 
 @dataclass(frozen=True)
@@ -92,6 +95,9 @@ def parse_points(
     raw_points, raw_boxes = _read(text)
     if not raw_points and not raw_boxes:
         raise PointParseError(f"no points in the reply {_clip(text)!r}")
+    if convention is Convention.YX_THOUSANDTHS:  # y first: swap into (x, y)
+        raw_points = [(b, a) for a, b in raw_points]
+        raw_boxes = [(b, a, d, c) for a, b, c, d in raw_boxes]
     scale_x, scale_y = _scale(convention, width, height, input_size)
     points: list[tuple[float, float]] = []
     boxes: list[tuple[float, float, float, float]] = []
@@ -119,7 +125,7 @@ def _read(text: str) -> tuple[list[tuple[float, float]], list[tuple[float, float
     """Raw coordinates in the model's own convention, from whichever format the reply uses."""
     points: list[tuple[float, float]] = []
     boxes: list[tuple[float, float, float, float]] = []
-    if "point_2d" in text or "bbox_2d" in text:
+    if "point_2d" in text or "bbox_2d" in text or '"point"' in text:
         _read_json(text, points, boxes)
         if points or boxes:
             return points, boxes
@@ -159,7 +165,7 @@ def _read_json(text: str, points: list, boxes: list) -> None:
         for item in data if isinstance(data, list) else [data]:
             if not isinstance(item, dict):
                 continue
-            value = item.get("point_2d")
+            value = item.get("point_2d", item.get("point"))
             if _numbers(value, 2):
                 points.append((float(value[0]), float(value[1])))
             value = item.get("bbox_2d")
@@ -185,8 +191,10 @@ def _scale(
         return 1.0, 1.0
     if convention is Convention.NORMALIZED:
         return float(width), float(height)
-    if convention is Convention.THOUSANDTHS:
+    if convention in (Convention.THOUSANDTHS, Convention.YX_THOUSANDTHS):
         return width / 1000.0, height / 1000.0
+    if convention is Convention.PERCENT:
+        return width / 100.0, height / 100.0
     input_h, input_w = input_size or smart_resize(height, width)
     return width / input_w, height / input_h
 
@@ -198,3 +206,13 @@ def format_points(points: list[tuple[float, float]]) -> str:
 
 def _clip(text: str, limit: int = 80) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+PRESENCE = re.compile(r"^\W*(yes|no)\b", re.IGNORECASE)
+
+
+def parse_presence(text: str | None) -> bool | None:
+    """A yes/no presence answer: True, False, or None when the reply says neither first
+    (the caller counts that as unconfirmed: a detection needs a yes)."""
+    match = PRESENCE.match(text or "")
+    return None if match is None else match.group(1).lower() == "yes"

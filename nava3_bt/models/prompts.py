@@ -17,7 +17,9 @@ GLOBAL = (
     "and several optional regions, please think about what object you should find to complete the instruction "
     "and where you should look for this object. Please show your thinking process and give your answer at the end."
 )
-# RoboPoint's answer-format suffix; the backend reads replies as normalised coordinates.
+# RoboPoint's answer-format suffix, kept for templates that quote it. The pointing templates
+# take theirs as `{format}` from the backend's point convention (models/point_conventions.py),
+# so the format asked for is the format read.
 POINT_FORMAT = (
     "Your answer should be formatted as a list of tuples, i.e. [(x1, y1), (x2, y2), ...], where each tuple "
     "contains the x and y coordinates of a point satisfying the conditions above. The coordinates should be "
@@ -46,10 +48,14 @@ class Prompts:
         "around the robot. Should you continue exploring {region} or switch to another region? Answer with the "
         "single word 'continue' or 'switch' first, then one sentence why."
     )
-    point: str = "Locate several points on the {query}. " + POINT_FORMAT
+    point: str = "Locate several points on the {query}. {format}"
     exploration_point: str = (
         "The image is a top-down map of the area around the robot; white is unknown. Locate one point on free "
-        "floor worth exploring next to find the {target}. " + POINT_FORMAT
+        "floor worth exploring next to find the {target}. {format}"
+    )
+    # The presence check before a detection is projected (off for the sim pointer).
+    verify: str = (
+        "Is there a {query} in this image? Answer with the single word 'yes' or 'no' first."
     )
 
     @classmethod
@@ -77,8 +83,9 @@ PLACEHOLDERS: dict[str, tuple[str, ...]] = {
     "extraction_object": (),
     "extraction_region": ("regions",),
     "decide": ("target", "query", "region", "waypoints", "history"),
-    "point": ("query",),
-    "exploration_point": ("target",),
+    "point": ("query", "format"),
+    "exploration_point": ("target", "format"),
+    "verify": ("query",),
 }
 
 

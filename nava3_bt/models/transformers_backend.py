@@ -1,9 +1,10 @@
 """Pointing-VLM in-process: a local Qwen2.5-VL-family checkpoint (NaviAfford, RoboPoint-style
 fine-tunes, Qwen2.5-VL-7B) loaded once with transformers.
 
-Replies come back in pixels of the resized model input (Qwen's convention); the backend
-rescales them with the size the processor actually used (`image_grid_thw`) and hands the
-leaves absolute pixels of the original image.
+The prompt asks for the `convention` preset's format (default "resized": Qwen2.5-VL's native
+grounding, pixels of the resized model input) and the reply is read the same way; the backend
+rescales with the size the processor actually used (`image_grid_thw`) and hands the leaves
+absolute pixels of the original image.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.errors import UserError
 from nava3_bt.models.chat_reasoner import ChatReasoner, user_message
 from nava3_bt.models.interfaces import LocalView, PointingModel
+from nava3_bt.models.point_conventions import preset
 from nava3_bt.models.point_parsing import Convention, PointParseError, format_points, parse_points
 from nava3_bt.models.prompts import Prompts
 
@@ -33,7 +35,10 @@ class LocalCheckpoint:
     min_pixels: int = 4 * 28 * 28
     max_pixels: int = 1280 * 28 * 28  # caps the visual tokens a 640x480 frame costs
     max_new_tokens: int = 128
-    convention: str = Convention.RESIZED.value  # how the model writes coordinates
+    # Pointer only: the point-convention preset (models/point_conventions.py): the format the
+    # prompt asks for and the way the reply is read. Qwen2.5-VL's native grounding by default.
+    convention: str = Convention.RESIZED.value
+    verify: bool = True  # pointer only: a yes/no presence check before a detection is used
 
 
 class QwenVL:
@@ -121,19 +126,27 @@ class TransformersPointer(PointingModel):
         self.qwen = model
         self.prompts = prompts or Prompts()
         self.name = f"transformers:{model.checkpoint.path.name}"
+        self.preset = preset(model.checkpoint.convention)
+        self.verifies = model.checkpoint.verify
 
     def point(self, frame: RGBDFrame, query: str) -> str:
-        return self._ask(frame.rgb, self.prompts.point.format(query=query))
+        return self._ask(
+            frame.rgb, self.prompts.point.format(query=query, format=self.preset.suffix)
+        )
 
     def exploration_point(self, view: LocalView, target: str) -> str:
-        return self._ask(view.image, self.prompts.exploration_point.format(target=target))
+        text = self.prompts.exploration_point.format(target=target, format=self.preset.suffix)
+        return self._ask(view.image, text)
+
+    def verify(self, frame: RGBDFrame, query: str) -> str:
+        return self.qwen.generate(frame.rgb, self.prompts.verify.format(query=query))[0]
 
     def _ask(self, image: np.ndarray, text: str) -> str:
         reply, input_size = self.qwen.generate(image, text)
         height, width = image.shape[:2]
         try:
             parsed = parse_points(
-                reply, width, height, self.qwen.checkpoint.convention, input_size=input_size
+                reply, width, height, self.preset.convention, input_size=input_size
             )
         except PointParseError:
             return reply  # unreadable: the leaf sees it as such, retries, moves on
