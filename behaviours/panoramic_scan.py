@@ -1,4 +1,5 @@
-"""PanoramicScan: turn on the spot in equal steps over 360 degrees, one RGB-D frame per step."""
+"""PanoramicScan: turn on the spot in equal steps over 360 degrees, one RGB-D frame per step
+(as many steps as the camera's field of view needs to leave no bearing unseen)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import math
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.frames import wrap_angle
 from nava3_bt.observations import ScanView
+from nava3_bt.panorama import headings, scan_views
 from nava3_bt.workers import WorkerCall
 
 TURN_RATE = 0.8  # rad/s
@@ -20,8 +22,8 @@ class PanoramicScan(MissionLeaf):
 
     def initialise(self) -> None:
         start = self.context.base.pose().yaw
-        count = self.context.settings.views_per_scan
-        self._headings = [wrap_angle(start + 2.0 * math.pi * k / count) for k in range(count)]
+        count = scan_views(self.context.settings, self.context.camera.intrinsics)
+        self._headings = headings(start, count)
         self._views: list[ScanView] = []
         self._capture: WorkerCall | None = None
         self._capture_pose = None

@@ -1,11 +1,49 @@
-"""PointTarget: ask the Pointing-VLM about each scan view until one shows the target."""
+"""PointTarget: ask the Pointing-VLM about every scan view, keep what agrees, verify it.
+
+VLMs point at something when asked to: a reply with points is a claim, not a detection.
+Every view is asked (a model may answer "not visible", which counts as not seen); the
+claims are projected to the map and those that disagree are dropped (a pointer that answers
+in most views with points nowhere near each other is pointing at nothing); the rest are
+confirmed, best first, with a yes/no presence question when verification is on.
+"""
 
 from __future__ import annotations
 
+import math
+
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.models.point_parsing import parse_points
+from nava3_bt.behaviours.project_to_world import project_detection
+from nava3_bt.models.point_parsing import parse_points, parse_presence
 from nava3_bt.observations import Detection
-from nava3_bt.workers import WorkerCall
+from nava3_bt.workers import CallRecord, WorkerCall
+
+SCATTERED_VIEWS = 3  # at least this many views (and half the scan) claiming the target
+
+
+def consistent_order(
+    found: list[tuple[Detection, tuple[float, float] | None]], distance: float, views: int
+) -> tuple[list[Detection], list[Detection]]:
+    """The detections worth confirming, best first, and those dropped as inconsistent.
+
+    Claims are grouped by projected position (within `distance`); a group more views agree on
+    comes first. An object is in one or two views of a scan: when at least
+    max(SCATTERED_VIEWS, half the scan) views claim it, only a group holding at least half the
+    claims (one large thing seen from many sides) is kept; otherwise the pointer is pointing
+    everywhere and every claim is dropped.
+    """
+    placed = [(d, p) for d, p in found if p is not None]
+    groups: list[list[tuple[Detection, tuple[float, float]]]] = []
+    for detection, point in placed:
+        group = next((g for g in groups if math.dist(g[0][1], point) <= distance), None)
+        if group is None:
+            groups.append([(detection, point)])
+        else:
+            group.append((detection, point))
+    groups.sort(key=lambda g: -len(g))  # stable: earlier views first among equals
+    if len(placed) >= max(SCATTERED_VIEWS, math.ceil(views / 2)):
+        kept = [d for d, _ in groups[0]] if 2 * len(groups[0]) >= len(placed) else []
+        return kept, [d for d, _ in found if not any(d is k for k in kept)]
+    return [d for g in groups for d, _ in g], []
 
 
 class PointTarget(MissionLeaf):
@@ -20,6 +58,16 @@ class PointTarget(MissionLeaf):
         self._call: WorkerCall | None = None
         self.bb.detection = None
         self._unreadable = 0
+        self._refused = 0
+        self._found: list[tuple[Detection, tuple[float, float] | None]] = []
+        self._records: list[CallRecord] = []  # the calls behind `_found`
+        self._confirm: list[Detection] | None = None  # None: still pointing
+        self._rejected = 0
+        self._inconsistent = 0
+
+    def _verifies(self) -> bool:
+        wanted = self.context.settings.verify_detections
+        return self.context.pointer.verifies if wanted is None else wanted
 
     def _ask(self) -> None:
         ctx = self.context
@@ -30,10 +78,12 @@ class PointTarget(MissionLeaf):
         )
 
     def update(self) -> Status:
+        if self._confirm is not None:
+            return self._update_confirm()
         scan = self.bb.scan
         if self._call is None:
             if self._index >= len(scan):
-                return self._not_found(len(scan))
+                return self._pointed_everywhere(len(scan))
             self._ask()
             self.feedback_message = f"pointing in view {self._index + 1}/{len(scan)}"
             return Status.RUNNING
@@ -49,6 +99,7 @@ class PointTarget(MissionLeaf):
                 call.result(), intrinsics.width, intrinsics.height, pointer.convention
             )
         except Exception as exc:  # unreadable text, or the backend itself failed
+            call.record.outcome = "unreadable"
             if breaker.failure(str(exc) or type(exc).__name__):
                 # Every call failing is a broken pointer, not an empty room: say so and stop.
                 self.context.abort_reason = breaker.message
@@ -63,22 +114,85 @@ class PointTarget(MissionLeaf):
             return Status.RUNNING
         breaker.success()
         if not parsed.points:
+            call.record.outcome = "refused"  # the model says the object is not in view
+            self._refused += 1
             self._index, self._tries = self._index + 1, 0
             return Status.RUNNING
-        self.bb.detection = Detection(
+        call.record.outcome = "points"
+        detection = Detection(
             view=view,
             view_index=self._index,
             points=parsed.points,
             query=self.bb.goal.query,
             raw_reply=parsed.raw,
         )
+        projected = project_detection(detection)
+        self._found.append((detection, projected[:2] if projected else None))
+        self._records.append(call.record)
+        self._index, self._tries = self._index + 1, 0
+        return Status.RUNNING
+
+    def _pointed_everywhere(self, views: int) -> Status:
+        """All views asked: drop what disagrees, then confirm the rest in order."""
+        settings = self.context.settings
+        ordered, dropped = consistent_order(self._found, settings.consistency_distance, views)
+        self._inconsistent = len(dropped)
+        for (detection, _), record in zip(self._found, self._records, strict=True):
+            if any(detection is d for d in dropped):
+                record.outcome = "inconsistent"  # points, but not where the other views agree
+        if not ordered:
+            return self._not_found(views)
+        if not self._verifies():
+            return self._use(ordered[0])
+        self._confirm = ordered
+        return Status.RUNNING
+
+    def _update_confirm(self) -> Status:
+        ctx = self.context
+        if self._call is None:
+            if not self._confirm:
+                return self._not_found(len(self.bb.scan))
+            detection = self._confirm[0]
+            query = self.bb.goal.query
+            self._call = ctx.models.submit(
+                ctx.pointer.name, "verify", query, ctx.pointer.verify, detection.view.frame, query
+            )
+            self.feedback_message = f"checking view {detection.view_index + 1} shows the {query}"
+            return Status.RUNNING
+        if not self._call.done():
+            return Status.RUNNING
+        call, self._call = self._call, None
+        detection = self._confirm.pop(0)
+        try:
+            present = parse_presence(call.result())
+        except Exception:  # a failed check confirms nothing
+            present = None
+        call.record.outcome = {True: "present", False: "absent", None: "unclear"}[present]
+        if present:
+            return self._use(detection)
+        self._rejected += 1
+        return Status.RUNNING
+
+    def _use(self, detection: Detection) -> Status:
+        self.bb.detection = detection
         self.feedback_message = (
-            f"{self.bb.goal.target_object} seen in view {self._index + 1}: {_clip(parsed.raw)}"
+            f"{self.bb.goal.target_object} seen in view {detection.view_index + 1}:"
+            f" {_clip(detection.raw_reply)}"
         )
         return Status.SUCCESS
 
     def _not_found(self, views: int) -> Status:
-        note = f" ({self._unreadable} unreadable replies)" if self._unreadable else ""
+        notes = [
+            f"{count} {what}"
+            for count, what in (
+                (self._refused, "said not visible"),
+                (self._unreadable, "unreadable replies"),
+                (self._inconsistent, "inconsistent detections"),
+                (self._rejected, "not confirmed"),
+            )
+            if count
+        ]
+        note = f" ({', '.join(notes)})" if notes else ""
         return self.fail(f"{self.bb.goal.target_object} not seen in {views} views{note}")
 
     def terminate(self, new_status: Status) -> None:

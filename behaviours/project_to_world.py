@@ -6,6 +6,7 @@ import numpy as np
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.frames import backproject, transform_points, world_from_base
+from nava3_bt.observations import Detection
 
 DEPTH_WINDOW = 7  # px: half-size of the window the depth is read in (holes are common)
 
@@ -22,34 +23,41 @@ def robust_depth(depth: np.ndarray, u: float, v: float, window: int = DEPTH_WIND
     return float(np.median(valid)) if valid.size else None
 
 
+def project_detection(detection: Detection) -> tuple[float, float, float] | None:
+    """World x, y of a detection and the depth it was read at; None without valid depth.
+
+    Average the points, read depth robustly there, and go pixel -> camera -> robot -> world
+    with the camera mount and the base pose at capture time.
+    """
+    frame, pose = detection.view.frame, detection.view.pose
+    u, v = np.mean(np.asarray(detection.points), axis=0)
+    depths = [
+        d for p in detection.points if (d := robust_depth(frame.depth, *p, window=2)) is not None
+    ]
+    centre = robust_depth(frame.depth, u, v)
+    # The mean of points on a thin or hollow object can fall on the background: then
+    # trust the median depth at the points themselves.
+    depth = centre
+    if depths and (centre is None or centre > float(np.median(depths)) + 0.3):
+        depth = float(np.median(depths))
+    if depth is None:
+        return None
+    in_camera = backproject(float(u), float(v), depth, frame.intrinsics)
+    in_world = transform_points(world_from_base(pose) @ frame.base_from_camera, in_camera)
+    return float(in_world[0]), float(in_world[1]), depth
+
+
 class ProjectToWorld(MissionLeaf):
-    """Average the points, read depth robustly there, and go pixel -> camera -> robot -> world
-    with the camera mount and the base pose at capture time."""
+    """The detection's pixels as one world point (`project_detection`)."""
 
     READS = ("detection",)
     WRITES = ("target_position",)
 
     def update(self) -> Status:
-        detection = self.bb.detection
-        frame, pose = detection.view.frame, detection.view.pose
-        u, v = np.mean(np.asarray(detection.points), axis=0)
-        depths = [
-            d
-            for p in detection.points
-            if (d := robust_depth(frame.depth, *p, window=2)) is not None
-        ]
-        centre = robust_depth(frame.depth, u, v)
-        # The mean of points on a thin or hollow object can fall on the background: then
-        # trust the median depth at the points themselves.
-        depth = centre
-        if depths and (centre is None or centre > float(np.median(depths)) + 0.3):
-            depth = float(np.median(depths))
-        if depth is None:
+        projected = project_detection(self.bb.detection)
+        if projected is None:
             return self.fail("no valid depth at the pointed target")
-        in_camera = backproject(float(u), float(v), depth, frame.intrinsics)
-        in_world = transform_points(world_from_base(pose) @ frame.base_from_camera, in_camera)
-        self.bb.target_position = (float(in_world[0]), float(in_world[1]))
-        self.feedback_message = (
-            f"target at ({in_world[0]:.2f}, {in_world[1]:.2f}), {depth:.2f} m away"
-        )
+        x, y, depth = projected
+        self.bb.target_position = (x, y)
+        self.feedback_message = f"target at ({x:.2f}, {y:.2f}), {depth:.2f} m away"
         return Status.SUCCESS

@@ -28,6 +28,9 @@ class CallRecord:
     prompt_tokens: int = 0  # for models that count them (an OpenAI endpoint's usage)
     completion_tokens: int = 0
     finished: bool = False  # the call has returned or raised (a recorder waits for this)
+    # What the leaf made of the reply ("refused", "points", "present", "absent", ...): set
+    # by the leaf after the call, so refusals and checks show in recordings and the report.
+    outcome: str = ""
 
 
 @dataclass

@@ -165,14 +165,66 @@ def test_point_target_retries_garbage_then_tries_the_next_view(state) -> None:
     detection = state.detection
     assert detection.view_index == 1  # view 0: two unreadable replies, then view 1 answered
     assert detection.points == ((320.0, 240.0), (330.0, 250.0))
-    assert len(pointer.asked) == 3 and set(pointer.asked) == {"cup by the window"}
+    # Every view is asked (view 2 too): claims are compared across the scan before one is used.
+    assert len(pointer.asked) == 4 and set(pointer.asked) == {"cup by the window"}
 
 
 def test_point_target_fails_when_no_view_shows_the_target(state) -> None:
     ctx = make_context(pointer=ScriptedPointer(["[]"]))
     state.goal, state.scan = GOAL, _scan(ctx, views=4)
     assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.FAILURE
-    assert state.failure_reason == "cup not seen in 4 views"
+    assert state.failure_reason == "cup not seen in 4 views (4 said not visible)"
+    assert [r.outcome for r in ctx.models.records] == ["refused"] * 4  # each refusal recorded
+
+
+class CheckingPointer(ScriptedPointer):
+    """Points from a script and answers the presence question from another."""
+
+    verifies = True
+
+    def __init__(self, replies: list[str], answers: list[str]) -> None:
+        super().__init__(replies)
+        self.answers = list(answers)
+
+    def verify(self, frame, query):
+        return self.answers.pop(0)
+
+
+def _turning_scan(ctx, views: int) -> list[ScanView]:
+    """Views from one spot, turned 360/views degrees apart, as a real scan is."""
+    return [
+        ScanView(frame=ctx.camera.capture(), pose=Pose2D(1.0, 1.0, 2 * math.pi * k / views))
+        for k in range(views)
+    ]
+
+
+def test_a_pointer_that_points_in_every_view_is_not_believed(state) -> None:
+    # The same pixel in four views turned 90 degrees apart: four places 2.8 m apart.
+    ctx = make_context(pointer=ScriptedPointer(["[(320.0, 240.0)]"]))
+    state.goal, state.scan = GOAL, _turning_scan(ctx, 4)
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "cup not seen in 4 views (4 inconsistent detections)"
+    assert [r.outcome for r in ctx.models.records] == ["inconsistent"] * 4
+    assert state.detection is None
+
+
+def test_a_detection_is_used_only_once_the_presence_check_says_yes(state) -> None:
+    pointer = CheckingPointer(["[]", "[(320.0, 240.0)]", "[]", "[(100.0, 200.0)]"], ["no", "Yes."])
+    ctx = make_context(pointer=pointer)
+    state.goal, state.scan = GOAL, _turning_scan(ctx, 4)
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.SUCCESS
+    assert state.detection.view_index == 3  # view 1's claim was checked and denied
+    outcomes = [(r.method, r.outcome) for r in ctx.models.records]
+    assert outcomes[-2:] == [("verify", "absent"), ("verify", "present")]
+    assert outcomes.count(("point", "refused")) == 2
+
+
+def test_verification_can_be_switched_off_in_the_settings(state) -> None:
+    pointer = CheckingPointer(["[(320.0, 240.0)]", "[]"], [])
+    ctx = make_context(pointer=pointer, settings=MissionSettings(verify_detections=False))
+    state.goal, state.scan = GOAL, _turning_scan(ctx, 2)
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.SUCCESS
+    assert [r.method for r in ctx.models.records] == ["point", "point"]
 
 
 def _detection(ctx, pose: Pose2D, points, depth: np.ndarray | None = None) -> Detection:

@@ -134,7 +134,8 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=defaults.views_per_scan,
         metavar="N",
-        help=f"views per panoramic scan, 1-72 (default {defaults.views_per_scan})",
+        help="views per panoramic scan, 1-72 (default: as many as the camera's field of view"
+        f" needs with {defaults.scan_overlap_deg:g} degrees of overlap; fewer warn of gaps)",
     )
     run.add_argument(
         "--waypoints-per-region",

@@ -11,6 +11,7 @@ from __future__ import annotations
 import abc
 import dataclasses
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -34,6 +35,7 @@ from nava3_bt.models.interfaces import PointingModel, ReasoningModel, RegionOpti
 from nava3_bt.models.registry import build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.panorama import gap_warning
 from nava3_bt.trees.nava3_tree import create_nava3_tree
 from nava3_bt.trees.variants import VARIANTS, global_inputs
 from nava3_bt.workers import WorkerPool
@@ -50,7 +52,9 @@ def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
             raise UserError(f"{flag} must be between {low:g} and {high:g}, got {value:g}")
 
     within("--rate", rate_hz, *RATE_HZ)
-    within("--views", settings.views_per_scan, *VIEWS)
+    if settings.views_per_scan is not None:  # None: derived from the camera's field of view
+        within("--views", settings.views_per_scan, *VIEWS)
+    within("the scan overlap", settings.scan_overlap_deg, 0.0, 30.0)
     within("--waypoints-per-region", settings.waypoints_per_region, *WAYPOINTS_PER_REGION)
     if not (math.isfinite(settings.mission_timeout) and settings.mission_timeout > 0):
         raise UserError(
@@ -68,6 +72,16 @@ def perception_note(pointer: PointingModel) -> str:
     if pointer.simulated:
         return "SIMULATED perception: the pointer reads the simulator's ground-truth instance masks"
     return pointer.name
+
+
+def perception_checks(records: Sequence[Any]) -> dict[str, int]:
+    """How the pointing and presence calls ended, by outcome (CallRecord.outcome)."""
+    counts: dict[str, int] = {}
+    for record in records:
+        if record.method in ("point", "verify") and record.outcome:
+            key = f"{record.method}:{record.outcome}"
+            counts[key] = counts.get(key, 0) + 1
+    return dict(sorted(counts.items()))
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -171,6 +185,8 @@ class Mission(abc.ABC):
             settings=settings,
             rng=np.random.default_rng(config.seed),
         )
+        if warning := gap_warning(settings, parts.camera.intrinsics):
+            print(f"nava3: warning: {warning}", file=sys.stderr)  # allowed, but said
         py_trees.blackboard.Blackboard.clear()
         self.root = create_nava3_tree(self.context)
         reset_mission_state(config.instruction)
@@ -260,4 +276,5 @@ class Mission(abc.ABC):
             mission_time_s=round(outcome.mission_time, 2),
             model_calls=len(self.models.records),
             perception=perception_note(self.context.pointer),
+            perception_checks=perception_checks(self.models.records),
         )

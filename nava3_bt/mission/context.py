@@ -18,7 +18,10 @@ from nava3_bt.workers import WorkerPool
 
 @dataclass(frozen=True)
 class MissionSettings:
-    views_per_scan: int = 6  # panorama: 360 degrees in this many views
+    # Panorama: 360 degrees in this many views; None: as many as the camera's horizontal
+    # field of view needs for `scan_overlap_deg` between neighbours (nava3_bt/panorama.py).
+    views_per_scan: int | None = None
+    scan_overlap_deg: float = 10.0
     waypoints_per_region: int = 2  # waypoints explored in a region before switching
     point_retries: int = 1  # extra tries when the Pointing-VLM's reply is unreadable
     standoff: float = 0.7  # m between the robot and the target point when approaching
@@ -27,6 +30,11 @@ class MissionSettings:
     max_replans: int = 3  # replans after being blocked before a path counts as blocked
     local_view_radius: float = 4.0  # m of map around the robot in the local view
     seed: int = 0
+    # A yes/no presence question before a detection is used; None: the pointer's default
+    # (off for the sim pointer, on for the HTTP and local backends).
+    verify_detections: bool | None = None
+    # m: detections of one scan farther apart than this do not agree (behaviours/point_target.py)
+    consistency_distance: float = 1.0
     use_base_navigation: bool = True  # a base with its own navigation gets the waypoints
     # Simulation: wall-clock s the sim clock may stand still for model calls, in all
     # (docs/reliability.md); None: as long as the mission timeout.

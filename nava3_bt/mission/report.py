@@ -68,6 +68,10 @@ class MissionReport:
     pose_error_mean_m: float | None = None  # the robot's pose estimate against the truth
     pose_error_p95_m: float | None = None
     pose_error_final_m: float | None = None
+    # Pointing replies by what they came to: points, refused (said not visible), unreadable,
+    # inconsistent (dropped by the scan's agreement check); presence checks: present, absent,
+    # unclear. Every refusal and verification, counted.
+    perception_checks: dict[str, int] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)
