@@ -4,6 +4,7 @@ a MAPDIR with grid coordinates for drawing regions."""
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -12,7 +13,7 @@ import numpy as np
 
 from nava3_bt.errors import MapError, UserError
 from nava3_bt.mapping.annotate import annotate_global_view
-from nava3_bt.mapping.grid import GridFrame
+from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.mapping.map_directory import MapBundle, read_map_directory, write_map_directory
 from nava3_bt.mapping.regions_file import check_regions_against_map, load_regions
 from nava3_bt.mapping.ros_map import grid_image, read_ros_map
@@ -38,14 +39,44 @@ def add_map_commands(subparsers: argparse._SubParsersAction) -> None:
     actions = maps.add_subparsers(dest="map_action", metavar="build|show", required=True)
     build = actions.add_parser(
         "build",
-        help="a MAPDIR from a scan (.ply .pcd .obj .glb ...) or a ROS map.yaml",
+        help="a MAPDIR from a scan (.ply .pcd .obj .glb ...), a ROS map.yaml or a ROS 2 map topic",
         description="Build a MAPDIR (occupancy grid in ROS conventions, top-down view, annotated"
         " global view) from SOURCE: a point cloud or mesh as exported by Polycam, 3D Scanner App,"
         " Scaniverse or a SLAM system (units and up axis are detected: y-up scans become z-up with"
-        " (x, y, z) -> (x, -z, y), never mirrored), or a ROS map_server map.yaml. Without --regions"
-        " the map has no annotation; the local policy can still use it.",
+        " (x, y, z) -> (x, -z, y), never mirrored), a ROS map_server map.yaml, or (--from-topic"
+        " /map, no SOURCE) one nav_msgs/OccupancyGrid received over DDS from a running map_server"
+        " or slam_toolbox (extra .[ros2]; docs/ros2.md)."
+        " Without --regions the map has no annotation; the local policy can still use it.",
     )
-    build.add_argument("source", type=Path, metavar="SOURCE")
+    build.add_argument("source", type=Path, nargs="?", default=None, metavar="SOURCE")
+    build.add_argument(
+        "--from-topic",
+        default=None,
+        metavar="TOPIC",
+        help="receive the map from this ROS 2 topic instead of SOURCE (reliable, transient local:"
+        " a map published before we subscribe arrives)",
+    )
+    build.add_argument(
+        "--domain-id",
+        type=int,
+        default=None,
+        metavar="N",
+        help="DDS domain of --from-topic (default ROS_DOMAIN_ID, else 0)",
+    )
+    build.add_argument(
+        "--network-interface",
+        default=None,
+        metavar="NIC",
+        help="the network interface DDS uses for --from-topic, e.g. eth0 (default CYCLONEDDS_URI"
+        " or automatic)",
+    )
+    build.add_argument(
+        "--timeout",
+        type=float,
+        default=10.0,
+        metavar="S",
+        help="seconds to wait for the map on --from-topic (default 10)",
+    )
     build.add_argument(
         "--regions",
         type=Path,
@@ -109,20 +140,23 @@ def add_map_commands(subparsers: argparse._SubParsersAction) -> None:
 def map_build(args: argparse.Namespace) -> int:
     if args.resolution <= 0 or args.voxel <= 0:
         raise UserError("--resolution and --voxel must be positive")
+    if (args.source is None) == (args.from_topic is None):
+        raise UserError("give either SOURCE or --from-topic TOPIC")
+    if args.from_topic is not None:
+        topic = _topic_options(args)  # checked before the regions file is read
     regions = load_regions(args.regions) if args.regions else []
     source: Path = args.source
-    if source.suffix.lower() in (".yaml", ".yml"):
-        grid, info = read_ros_map(source)
-        image = grid_image(grid)
-        bundle = MapBundle(
-            grid=grid,
-            topdown=image,
-            annotated=annotate_global_view(image, grid.frame, regions) if regions else image.copy(),
-            image_frame=grid.frame,
-            regions=regions,
-            source=str(source),
-            extra={"ros_map": info},
+    if args.from_topic is not None:
+        grid, details = _grid_from_topic(topic, args)
+        bundle = _grid_bundle(grid, regions, f"ros2:{topic}", {"ros_topic": details})
+        print(
+            f"map: received {topic} ({grid.frame.width} x {grid.frame.height} cells at"
+            f" {grid.frame.resolution} m, origin {grid.frame.origin_x:g}, {grid.frame.origin_y:g})",
+            file=sys.stderr,
         )
+    elif source.suffix.lower() in (".yaml", ".yml"):
+        grid, info = read_ros_map(source)
+        bundle = _grid_bundle(grid, regions, str(source), {"ros_map": info})
         print(
             f"map: read ROS map {source} ({grid.frame.width} x {grid.frame.height} cells at {grid.frame.resolution} m)",
             file=sys.stderr,
@@ -159,6 +193,53 @@ def map_build(args: argparse.Namespace) -> int:
         f" {len(regions)} regions; {len(written)} files"
     )
     return 0
+
+
+def _grid_bundle(grid: OccupancyGrid, regions: list, source: str, extra: dict) -> MapBundle:
+    """A MAPDIR's contents from a ROS grid: the images are the grid itself, drawn."""
+    image = grid_image(grid)
+    return MapBundle(
+        grid=grid,
+        topdown=image,
+        annotated=annotate_global_view(image, grid.frame, regions) if regions else image.copy(),
+        image_frame=grid.frame,
+        regions=regions,
+        source=source,
+        extra=extra,
+    )
+
+
+def _topic_options(args: argparse.Namespace) -> str:
+    """--from-topic's options checked, before anything opens: the topic name."""
+    from nava3_bt.limits import within
+
+    within("--timeout", args.timeout, 0.1, 3600.0)
+    try:
+        import cyclonedds  # noqa: F401
+        import rosbags  # noqa: F401  (the message definitions)
+
+        from nava3_bt.ros2.map_topic import check_map_topic, domain_id_from
+    except ImportError:
+        raise UserError("--from-topic needs the ros2 extra: pip install -e '.[ros2]'") from None
+    args.domain_id = domain_id_from(args.domain_id, os.environ.get("ROS_DOMAIN_ID"))
+    return check_map_topic(args.from_topic)
+
+
+def _grid_from_topic(topic: str, args: argparse.Namespace) -> tuple[OccupancyGrid, dict]:
+    from nava3_bt.ros2.map_topic import grid_from_message, receive_map
+
+    print(
+        f"map: waiting up to {args.timeout:g} s for {topic} on DDS domain {args.domain_id}",
+        file=sys.stderr,
+        flush=True,
+    )
+    message = receive_map(
+        topic,
+        domain_id=args.domain_id,
+        network_interface=args.network_interface,
+        timeout=args.timeout,
+    )
+    return grid_from_message(message, topic)
 
 
 def map_show(args: argparse.Namespace) -> int:

@@ -1,4 +1,5 @@
-"""`nava3 replay run.jsonl`: step through a recorded run in the terminal."""
+"""`nava3 replay run.jsonl`: step through a recorded run in the terminal; `nava3 replay
+--to-bag run.jsonl DIR`: convert it to an MCAP rosbag2."""
 
 from __future__ import annotations
 
@@ -20,12 +21,29 @@ HELP = (
 def add_replay_command(subparsers: argparse._SubParsersAction) -> None:
     replay = subparsers.add_parser(
         "replay",
-        help="step through a run recorded with `nava3 run --record`",
+        help="step through a run recorded with `nava3 run --record`, or convert it to a rosbag2",
         description="Show a recorded run one tick at a time: the tree with each node's status on"
         f" that tick, the key blackboard values, the pose and the model calls made. Keys: {HELP}."
-        " Commands are read from the terminal, or from --keys.",
+        " Commands are read from the terminal, or from --keys. With --to-bag, write the recording"
+        " as the MCAP rosbag2 `nava3 run --record-bag` writes instead (extra .[ros2];"
+        " docs/ros2.md).",
     )
-    replay.add_argument("recording", type=Path, metavar="RUN.jsonl")
+    replay.add_argument("recording", type=Path, nargs="?", default=None, metavar="RUN.jsonl")
+    replay.add_argument(
+        "--to-bag",
+        nargs=2,
+        type=Path,
+        default=None,
+        metavar=("RUN.jsonl", "DIR"),
+        help="convert RUN.jsonl to a rosbag2 in DIR (a new folder): odometry at the recorded"
+        " poses, path, markers, scan and pointed views from the frame files, status lines",
+    )
+    replay.add_argument(
+        "--distro",
+        choices=("humble", "jazzy"),
+        default="humble",
+        help="whose message definitions the bag carries (--to-bag; default humble)",
+    )
     replay.add_argument(
         "--keys", default=None, metavar="KEYS", help='commands to run, e.g. "m m f q" (no prompt)'
     )
@@ -86,7 +104,24 @@ def _next(indices: list[int], current: int) -> int | None:
     return next((i for i in indices if i > current), None)
 
 
+def to_bag(recording_path: Path, out: Path, distro: str) -> int:
+    try:
+        import rosbags  # noqa: F401  (the bag writer)
+
+        from nava3_bt.ros2.recording_bag import recording_to_bag
+    except ImportError:
+        raise UserError("--to-bag needs the ros2 extra: pip install -e '.[ros2]'") from None
+    counts = recording_to_bag(read_recording(recording_path), out, distro=distro)
+    listed = ", ".join(f"{topic} {count}" for topic, count in counts.items())
+    print(f"{out}: rosbag2 (MCAP, {distro}) with {sum(counts.values())} messages: {listed}")
+    return 0
+
+
 def replay_command(args: argparse.Namespace) -> int:
+    if (args.recording is None) == (args.to_bag is None):
+        raise UserError("give either RUN.jsonl or --to-bag RUN.jsonl DIR")
+    if args.to_bag is not None:
+        return to_bag(*args.to_bag, args.distro)
     recording = read_recording(args.recording)
     if not recording.ticks:
         raise UserError(f"{args.recording}: the recording has no ticks")

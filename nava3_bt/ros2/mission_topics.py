@@ -70,7 +70,79 @@ def commanded_velocity(base: Any) -> tuple[float, float, float] | None:
     return None
 
 
-class MissionTopics:
+class TopicMessages:
+    """The messages of TOPICS built from plain values (poses, points, RGB arrays): the live
+    mission's and a recording's (`nava3 replay --to-bag`), so both bags look the same."""
+
+    def __init__(self, types: MessageTypes, frames: dict[str, str]) -> None:
+        self.types = types
+        self.frames = frames
+        self._poses: list[tuple[int, Pose2D]] = []  # (stamp ns, pose) for the Path
+
+    def header(self, message_header: Any, stamp_ns: int, frame_id: str) -> Any:
+        message_header.stamp.sec, message_header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        message_header.frame_id = frame_id
+        return message_header
+
+    def pose_into(self, target: Any, pose: Pose2D) -> None:
+        target.position.x, target.position.y = pose.x, pose.y
+        q = target.orientation
+        q.z, q.w = math.sin(pose.yaw / 2.0), math.cos(pose.yaw / 2.0)
+
+    def odometry(self, pose: Pose2D, stamp_ns: int) -> Any:
+        message = self.types.new("nav_msgs/msg/Odometry", child_frame_id=self.frames["base"])
+        self.header(message.header, stamp_ns, self.frames["map"])
+        self.pose_into(message.pose.pose, pose)
+        return message
+
+    def twist(self, velocity: tuple[float, float, float]) -> Any:
+        twist = self.types.new("geometry_msgs/msg/Twist")
+        twist.linear.x, twist.linear.y, twist.angular.z = velocity
+        return twist
+
+    def path(self, stamp_ns: int) -> Any:
+        message = self.types.new("nav_msgs/msg/Path")
+        self.header(message.header, stamp_ns, self.frames["map"])
+        for when, pose in self._poses:
+            stamped = self.types.new("geometry_msgs/msg/PoseStamped")
+            self.header(stamped.header, when, self.frames["map"])
+            self.pose_into(stamped.pose, pose)
+            message.poses.append(stamped)
+        return message
+
+    def image(self, rgb: np.ndarray, stamp_ns: int, frame_id: str) -> Any:
+        height, width = rgb.shape[:2]
+        message = self.types.new(
+            "sensor_msgs/msg/Image", height=height, width=width, encoding="rgb8", step=width * 3
+        )
+        self.header(message.header, stamp_ns, frame_id)
+        message.data = np.ascontiguousarray(rgb, dtype=np.uint8).tobytes()
+        return message
+
+    def marker_array(self, state: tuple, stamp_ns: int) -> Any:
+        """Target (red sphere), waypoint (blue cylinder), planned point (green sphere)."""
+        looks = (
+            ("target", MARKER_SPHERE, (1.0, 0.1, 0.1), 0.4),
+            ("waypoint", MARKER_CYLINDER, (0.1, 0.3, 1.0), 0.3),
+            ("planned_point", MARKER_SPHERE, (0.1, 0.8, 0.2), 0.25),
+        )
+        markers = []
+        for index, ((ns, kind, colour, size), point) in enumerate(zip(looks, state, strict=True)):
+            marker = self.types.new("visualization_msgs/msg/Marker", ns=ns, id=index, type=kind)
+            self.header(marker.header, stamp_ns, self.frames["map"])
+            marker.action = MARKER_ADD if point is not None else 2  # 2 = DELETE
+            if point is not None:
+                marker.pose.position.x, marker.pose.position.y = point
+                marker.pose.position.z = size / 2.0
+            marker.pose.orientation.w = 1.0
+            marker.scale.x = marker.scale.y = marker.scale.z = size
+            marker.color.r, marker.color.g, marker.color.b = colour
+            marker.color.a = 1.0
+            markers.append(marker)
+        return self.types.new("visualization_msgs/msg/MarkerArray", markers=markers)
+
+
+class MissionTopics(TopicMessages):
     """Turns the mission's state after each tick into the messages that changed."""
 
     def __init__(
@@ -83,14 +155,12 @@ class MissionTopics:
         epoch: float,
         frames: dict[str, str],
     ) -> None:
-        self.types = types
+        super().__init__(types, frames)
         self.context = context
         self.annotated = annotated
         self.epoch = epoch  # wall time of mission time 0: stamps are epoch time, as in ROS
-        self.frames = frames
         self.leaves = [n for n in root.iterate() if not n.children]
         self._leaf_state: dict[str, tuple[str, str]] = {}
-        self._poses: list[tuple[float, Pose2D]] = []
         self._last_path = -math.inf
         self._markers: tuple | None = None
         self._views_sent: set[int] = set()
@@ -145,47 +215,6 @@ class MissionTopics:
         now_ns = self.stamp_ns()
         return [Outgoing(PATH, self.path(now_ns), now_ns)] if self._poses else []
 
-    # -- messages ------------------------------------------------------------------------
-    def header(self, message_header: Any, stamp_ns: int, frame_id: str) -> Any:
-        message_header.stamp.sec, message_header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
-        message_header.frame_id = frame_id
-        return message_header
-
-    def pose_into(self, target: Any, pose: Pose2D) -> None:
-        target.position.x, target.position.y = pose.x, pose.y
-        q = target.orientation
-        q.z, q.w = math.sin(pose.yaw / 2.0), math.cos(pose.yaw / 2.0)
-
-    def odometry(self, pose: Pose2D, stamp_ns: int) -> Any:
-        message = self.types.new("nav_msgs/msg/Odometry", child_frame_id=self.frames["base"])
-        self.header(message.header, stamp_ns, self.frames["map"])
-        self.pose_into(message.pose.pose, pose)
-        return message
-
-    def twist(self, velocity: tuple[float, float, float]) -> Any:
-        twist = self.types.new("geometry_msgs/msg/Twist")
-        twist.linear.x, twist.linear.y, twist.angular.z = velocity
-        return twist
-
-    def path(self, stamp_ns: int) -> Any:
-        message = self.types.new("nav_msgs/msg/Path")
-        self.header(message.header, stamp_ns, self.frames["map"])
-        for when, pose in self._poses:
-            stamped = self.types.new("geometry_msgs/msg/PoseStamped")
-            self.header(stamped.header, when, self.frames["map"])
-            self.pose_into(stamped.pose, pose)
-            message.poses.append(stamped)
-        return message
-
-    def image(self, rgb: np.ndarray, stamp_ns: int, frame_id: str) -> Any:
-        height, width = rgb.shape[:2]
-        message = self.types.new(
-            "sensor_msgs/msg/Image", height=height, width=width, encoding="rgb8", step=width * 3
-        )
-        self.header(message.header, stamp_ns, frame_id)
-        message.data = np.ascontiguousarray(rgb, dtype=np.uint8).tobytes()
-        return message
-
     def _marker_state(self) -> tuple:
         target = mission_value("target_position")
         waypoint = mission_value("waypoint")
@@ -195,42 +224,29 @@ class MissionTopics:
             for p in (target, waypoint, planned)
         )
 
-    def marker_array(self, state: tuple, stamp_ns: int) -> Any:
-        """Target (red sphere), waypoint (blue cylinder), planned point (green sphere)."""
-        looks = (
-            ("target", MARKER_SPHERE, (1.0, 0.1, 0.1), 0.4),
-            ("waypoint", MARKER_CYLINDER, (0.1, 0.3, 1.0), 0.3),
-            ("planned_point", MARKER_SPHERE, (0.1, 0.8, 0.2), 0.25),
-        )
-        markers = []
-        for index, ((ns, kind, colour, size), point) in enumerate(zip(looks, state, strict=True)):
-            marker = self.types.new("visualization_msgs/msg/Marker", ns=ns, id=index, type=kind)
-            self.header(marker.header, stamp_ns, self.frames["map"])
-            marker.action = MARKER_ADD if point is not None else 2  # 2 = DELETE
-            if point is not None:
-                marker.pose.position.x, marker.pose.position.y = point
-                marker.pose.position.z = size / 2.0
-            marker.pose.orientation.w = 1.0
-            marker.scale.x = marker.scale.y = marker.scale.z = size
-            marker.color.r, marker.color.g, marker.color.b = colour
-            marker.color.a = 1.0
-            markers.append(marker)
-        return self.types.new("visualization_msgs/msg/MarkerArray", markers=markers)
-
     def _changed_leaves(self) -> list[str]:
         lines = []
         for leaf in self.leaves:
             state = (leaf.status.value, leaf.feedback_message)
             if self._leaf_state.get(leaf.name) != state:
                 self._leaf_state[leaf.name] = state
-                message = f" -- {state[1]}" if state[1] else ""
-                lines.append(f"{leaf.name}: {state[0]}{message}")
+                lines.append(status_line(leaf.name, *state))
         return lines
+
+
+def status_line(name: str, status: str, message: str) -> str:
+    """One /nava3/status line: `Name: STATUS -- message`."""
+    return f"{name}: {status}" + (f" -- {message}" if message else "")
 
 
 def pointed(detection: Any) -> np.ndarray:
     """The view the Pointing-VLM answered on, with its points drawn (as the report shows)."""
-    image = np.ascontiguousarray(detection.view.frame.rgb).copy()
-    for u, v in detection.points:
+    return draw_points(detection.view.frame.rgb, detection.points)
+
+
+def draw_points(rgb: np.ndarray, points: Any) -> np.ndarray:
+    """A copy of `rgb` with the pointer's (u, v) points circled."""
+    image = np.ascontiguousarray(rgb).copy()
+    for u, v in points:
         cv2.circle(image, (round(u), round(v)), 6, (255, 40, 40), 2, cv2.LINE_AA)
     return image

@@ -13,6 +13,7 @@ import dataclasses
 import enum
 import json
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -121,6 +122,7 @@ class RunRecorder:
                     }
                     for i in walk(root)
                 ],
+                "wall_start": round(time.time(), 3),  # epoch of mission time 0 (bag stamps)
                 **meta,
             }
         )
