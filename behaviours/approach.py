@@ -10,6 +10,8 @@ from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.navigation.drive import BaseNavigationDrive, PathDrive
 from nava3_bt.navigation.pure_pursuit import turn_towards
 
+TURN_TIMEOUT = 15.0  # s to face the target once there: longer means the base is not turning
+
 
 class Approach(MissionLeaf):
     READS = ("target_position",)
@@ -30,6 +32,7 @@ class Approach(MissionLeaf):
         )
         self._drive: PathDrive | BaseNavigationDrive | None = None
         self._facing = False
+        self._turn_started: float | None = None
 
     def _standoff(
         self, target: tuple[float, float], here: tuple[float, float]
@@ -67,7 +70,10 @@ class Approach(MissionLeaf):
             if not self._search.done():
                 self.feedback_message = "looking for a stand-off pose"
                 return Status.RUNNING
-            goal = self._search.result()
+            try:
+                goal = self._search.result()
+            except Exception as exc:  # the worker's search itself failed: say so, stop here
+                return self.fail(f"stand-off search failed: {type(exc).__name__}: {exc}")
             if goal is None:
                 x, y = self._target
                 return self.fail(
@@ -87,6 +93,12 @@ class Approach(MissionLeaf):
             self._facing = True
         turn = turn_towards(self.context.base.pose(), self._target)
         if turn is not None:
+            now = self.context.clock.now()
+            if self._turn_started is None:
+                self._turn_started = now
+            elif now - self._turn_started > TURN_TIMEOUT:
+                self.context.base.stop()
+                return self.fail(f"could not turn to face the target within {TURN_TIMEOUT:g} s")
             self.context.base.set_velocity(0.0, turn)
             self.feedback_message = "turning to face the target"
             return Status.RUNNING

@@ -15,6 +15,9 @@ from nava3_bt.workers import WorkerCall
 TURN_RATE = 0.8  # rad/s
 HEADING_TOLERANCE = 0.04  # rad
 SETTLE_SECONDS = 0.2  # let the base come to rest before a capture
+# s to reach one view's heading: a step takes about a second, so a base that has not turned
+# in this long is stuck or ignoring commands (else only the 900 s mission timeout ends it).
+TURN_TIMEOUT = 15.0
 
 
 class PanoramicScan(MissionLeaf):
@@ -28,6 +31,7 @@ class PanoramicScan(MissionLeaf):
         self._capture: WorkerCall | None = None
         self._capture_pose = None
         self._settle_until: float | None = None
+        self._turn_started: float | None = None
         self.feedback_message = f"scanning {count} views over 360 degrees"
 
     def update(self) -> Status:
@@ -51,11 +55,21 @@ class PanoramicScan(MissionLeaf):
         pose = ctx.base.pose()
         error = wrap_angle(target - pose.yaw)
         if abs(error) > HEADING_TOLERANCE:
+            now = ctx.clock.now()
+            if self._turn_started is None:
+                self._turn_started = now
+            elif now - self._turn_started > TURN_TIMEOUT:
+                ctx.base.stop()
+                return self.fail(
+                    f"could not turn to view {len(self._views) + 1}/{len(self._headings)} within"
+                    f" {TURN_TIMEOUT:g} s ({math.degrees(error):.0f} degrees still to go)"
+                )
             ctx.base.set_velocity(0.0, math.copysign(min(TURN_RATE, 2.0 * abs(error) + 0.1), error))
             self._settle_until = None
             self.feedback_message = f"turning to view {len(self._views) + 1}/{len(self._headings)}"
             return Status.RUNNING
         ctx.base.stop()
+        self._turn_started = None
         now = ctx.clock.now()
         if self._settle_until is None:
             self._settle_until = now + SETTLE_SECONDS

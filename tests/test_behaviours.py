@@ -354,3 +354,44 @@ def test_every_key_starts_each_mission_at_its_table_value() -> None:
     for spec in blackboard.KEYS:
         expected = "again" if spec.name == "instruction" else spec.initial
         assert blackboard.mission_value(spec.name) == expected, spec.name
+
+
+def _jam_turning(ctx) -> None:
+    """The stub base drives but never turns (a jammed wheel, turn commands ignored)."""
+    drive = ctx.base.set_velocity
+
+    def no_turning(linear: float, angular: float, lateral: float = 0.0) -> None:
+        drive(linear, 0.0, lateral)
+
+    ctx.base.set_velocity = no_turning
+
+
+def test_a_scan_that_cannot_turn_fails_on_its_own_timeout(state) -> None:
+    ctx = make_context()
+    _jam_turning(ctx)
+    assert run(PanoramicScan(name="PanoramicScan", context=ctx), ctx, 5000) == Status.FAILURE
+    assert state.failure_reason.startswith("could not turn to view 2/8 within 15 s")
+    assert ctx.clock.now() < 20.0 and ctx.base.stopped  # not the 900 s mission timeout
+
+
+def test_an_approach_that_cannot_face_the_target_fails_on_its_own_timeout(state) -> None:
+    ctx = make_context()
+    _jam_turning(ctx)
+    state.target_position = (1.0, 1.7)  # 0.7 m to the robot's left: already at stand-off
+    assert run(Approach(name="Approach", context=ctx), ctx, 5000) == Status.FAILURE
+    assert state.failure_reason == "could not turn to face the target within 15 s"
+    assert ctx.clock.now() < 20.0
+
+
+def test_a_planner_that_raises_fails_the_leaf_with_the_reason(state) -> None:
+    ctx = make_context()
+
+    def broken(start, goal):
+        raise RuntimeError("grid corrupted")
+
+    ctx.planner.plan = broken
+    state.waypoint = (7.0, 6.0)
+    state.region = ctx.regions[1]
+    assert run(GoToWaypoint(name="GoToWaypoint", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "planning failed: RuntimeError: grid corrupted"
+    assert ctx.base.stopped

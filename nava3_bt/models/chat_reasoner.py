@@ -62,7 +62,7 @@ class ChatReasoner(ReasoningModel):
             extracted = self._extract_json(history, listing)
             target = str(extracted["object"]).strip()
             query = str(extracted.get("query") or target).strip()
-            ranked = [r for r in extracted.get("regions", []) if r in labels]
+            ranked = _canonical(extracted.get("regions", []), labels)
         except (ModelError, KeyError, TypeError):
             # The demo's way: two follow-up questions, for models without JSON.
             target = (
@@ -73,7 +73,7 @@ class ChatReasoner(ReasoningModel):
             answer = self.chat.complete(
                 [*history, user_message(self.prompts.extraction_region.format(regions=listing))]
             )
-            ranked = [label for label in labels if label.lower() in answer.lower()]
+            ranked = _in_reply_order(answer, labels)
             query = target
         if not target:
             raise ModelError("the model named no object")
@@ -128,6 +128,36 @@ class ChatReasoner(ReasoningModel):
         words = reply.strip().lower().split()
         action = "continue" if words and words[0].strip(".,:!") == "continue" else "switch"
         return Decision(action, reply.strip())
+
+
+def _canonical(names: object, labels: list[str]) -> list[str]:
+    """The model's region names as the map spells them, in the model's order: models change
+    case and spacing ("tea room" for "Tea Room"); names not on the map are dropped."""
+    by_key = {" ".join(label.lower().split()): label for label in labels}
+    ranked: list[str] = []
+    for name in names if isinstance(names, list) else []:
+        label = by_key.get(" ".join(str(name).lower().split()))
+        if label is not None and label not in ranked:
+            ranked.append(label)
+    return ranked
+
+
+def _in_reply_order(answer: str, labels: list[str]) -> list[str]:
+    """The labels a free-text answer names, in the order it names them (not map order);
+    a label inside a longer named label ("Room" in "Tea Room") is not counted there."""
+    text = " ".join(answer.lower().split())
+    hits: list[tuple[int, int, str]] = []
+    for label in sorted(labels, key=len, reverse=True):
+        key = " ".join(label.lower().split())
+        for match in re.finditer(rf"(?<![a-z0-9]){re.escape(key)}(?![a-z0-9])", text):
+            span = (match.start(), match.end())
+            if not any(s <= span[0] and span[1] <= e for s, e, _ in hits):
+                hits.append((*span, label))
+    ranked: list[str] = []
+    for _, _, label in sorted(hits):
+        if label not in ranked:
+            ranked.append(label)
+    return ranked
 
 
 def _level(regions: list[RegionOption], label: str) -> str:

@@ -45,22 +45,41 @@ def content_tokens(text: str) -> list[str]:
 def spatial_qualifier(text: str, places: list[str] | None = None) -> str:
     """The instruction's spatial qualifier ("on the left side of the tea room"), or "".
 
-    Bare "in"/"on" phrases count only when they name a place in `places` or a window,
-    so that "turn on the light" is not a location.
+    Bare "in"/"on" phrases count only when all they name is a place in `places` or a window,
+    so that "turn on the light" is not a location and "turn on the TV in meeting room B" is
+    "in meeting room b", not "on the tv in meeting room b". Phrases may start inside one
+    another: every word is a candidate start, left to right, and a bare phrase holding a
+    shorter bare one that also names a place gives way to it (the innermost place: "write on
+    the whiteboard in meeting room A" is "in meeting room a", so the query does not repeat
+    the whiteboard).
     """
     lowered = text.lower().strip()
-    for match in SPATIAL.finditer(lowered):
+    found: list[tuple[int, int, str, bool]] = []  # start, end, phrase, bare
+    for start in (m.start() for m in re.finditer(r"\b[a-z]", lowered)):
+        match = SPATIAL.match(lowered, start)
+        if match is None:
+            continue
         phrase = match.group("phrase").strip()
         head = phrase.split()[0]
         bare = head in ("in", "on", "inside") and not SIDE_OF.match(phrase)
-        if bare and not _names_a_place(phrase, places or []):
+        if bare and not _only_a_place(phrase, places or []):
             continue
-        return phrase
-    return ""
+        found.append((match.start("phrase"), match.end("phrase"), phrase, bare))
+    if not found:
+        return ""
+    start, end, phrase, bare = found[0]
+    if bare:
+        inner = [f for f in found[1:] if f[3] and f[0] < end]
+        if inner:
+            phrase = inner[-1][2]
+    return phrase
 
 
-def _names_a_place(phrase: str, places: list[str]) -> bool:
-    tokens = set(content_tokens(phrase))
-    return "window" in tokens or any(
-        set(content_tokens(p)) <= tokens for p in places if content_tokens(p)
+def _only_a_place(phrase: str, places: list[str]) -> bool:
+    """Every content word of the phrase belongs to one place's name (or is "window")."""
+    tokens = set(content_tokens(phrase)) - {"window"}
+    if len(tokens) < len(set(content_tokens(phrase))):
+        return not tokens
+    return bool(tokens) and any(
+        tokens <= set(content_tokens(p)) for p in places if content_tokens(p)
     )

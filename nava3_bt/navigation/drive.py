@@ -73,7 +73,11 @@ class PathDrive:
             if not self._plan_call.done():
                 return DriveOutcome(Status.RUNNING, "planning")
             call, self._plan_call = self._plan_call, None
-            path = call.result()
+            try:
+                path = call.result()
+            except Exception as exc:  # the planner raised in its worker: a failure, not a crash
+                self.base.stop()
+                return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
             if not path:
                 self.base.stop()
                 return DriveOutcome(
