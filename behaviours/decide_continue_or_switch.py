@@ -1,7 +1,10 @@
 """After a scan without the target: continue in the region (at a point the Pointing-VLM picks
-on the local map) or switch to the next region (the Reasoning-VLM decides)."""
+on the local map) or switch to the next region (the Reasoning-VLM decides). On switching, the
+Reasoning-VLM re-ranks the regions not yet searched with the searches so far."""
 
 from __future__ import annotations
+
+import dataclasses
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.models.interfaces import ExplorationRecord
@@ -10,15 +13,18 @@ from nava3_bt.workers import WorkerCall
 
 
 class DecideContinueOrSwitch(MissionLeaf):
-    READS = ("goal", "region", "waypoint", "region_waypoints_left")
-    WRITES = ("history", "switch_region")
+    READS = ("goal", "region", "waypoint", "region_waypoints_left", "detection", "regions_visited")
+    WRITES = ("history", "switch_region", "goal")
 
     def initialise(self) -> None:
         ctx = self.context
         region = self.bb.region
+        self._rerank: WorkerCall | None = None
+        # A detection this step that did not end the mission was seen, then not reached.
+        outcome = "not seen" if self.bb.detection is None else "seen but not reached"
         self.bb.history = [
             *self.bb.history,
-            ExplorationRecord(region.label, tuple(self.bb.waypoint), "not seen"),
+            ExplorationRecord(region.label, tuple(self.bb.waypoint), outcome),
         ]
         visited = tuple(h.waypoint for h in self.bb.history if h.region == region.label)
         view = ctx.local_view(visited, region)
@@ -35,6 +41,8 @@ class DecideContinueOrSwitch(MissionLeaf):
         )
 
     def update(self) -> Status:
+        if self._rerank is not None:
+            return self._update_rerank()
         if self._call is None or not self._call.done():
             return Status.RUNNING
         call, self._call = self._call, None
@@ -49,11 +57,53 @@ class DecideContinueOrSwitch(MissionLeaf):
         self.bb.switch_region = switch
         if decision is not None:
             self.feedback_message = f"{'switch' if switch else 'continue'}: {decision.rationale}"
+        if switch:
+            return self._ask_rerank()
+        return Status.SUCCESS
+
+    def _remaining(self) -> list[str]:
+        visited = set(self.bb.regions_visited)
+        return [r for r in self.bb.goal.ranked_regions if r not in visited]
+
+    def _ask_rerank(self) -> Status:
+        remaining = self._remaining()
+        if len(remaining) < 2:
+            return Status.SUCCESS  # nothing to reorder
+        ctx = self.context
+        self._rerank = ctx.models.submit(
+            ctx.reasoner.name,
+            "rerank",
+            f"{self.bb.goal.target_object}: after {self.bb.region.label}",
+            ctx.reasoner.rerank,
+            self.bb.goal,
+            remaining,
+            list(self.bb.history),
+            ctx.global_view,
+        )
+        return Status.RUNNING
+
+    def _update_rerank(self) -> Status:
+        if not self._rerank.done():
+            return Status.RUNNING
+        call, self._rerank = self._rerank, None
+        remaining = self._remaining()
+        try:
+            order = [r for r in call.result() if r in remaining]
+        except Exception as exc:  # the old order stands
+            self.feedback_message = f"re-ranking failed ({exc}); keeping the first ranking"
+            return Status.SUCCESS
+        order += [r for r in remaining if r not in order]
+        goal = self.bb.goal
+        searched = [r for r in goal.ranked_regions if r not in remaining]
+        self.bb.goal = dataclasses.replace(goal, ranked_regions=(*searched, *order))
+        self.feedback_message = f"switch; next regions by the searches so far: {', '.join(order)}"
         return Status.SUCCESS
 
     def terminate(self, new_status: Status) -> None:
-        if new_status == Status.INVALID and getattr(self, "_call", None) is not None:
-            self._call.cancel()
+        if new_status == Status.INVALID:
+            for call in (getattr(self, "_call", None), getattr(self, "_rerank", None)):
+                if call is not None:
+                    call.cancel()
 
 
 class PickExplorationPoint(MissionLeaf):

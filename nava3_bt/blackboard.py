@@ -31,7 +31,7 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec(
         "goal",
         "GoalInference",
-        ("ReasonGoal",),
+        ("ReasonGoal", "DecideContinueOrSwitch"),  # the latter re-ranks the regions left
         ("SelectRegion", "PointTarget", "DecideContinueOrSwitch", "PickExplorationPoint", "runner"),
         "target object, pointing query, ranked regions, rationale",
     ),
@@ -46,7 +46,7 @@ KEYS: tuple[KeySpec, ...] = (
         "regions_visited",
         "list[str]",
         ("SelectRegion",),
-        ("runner",),
+        ("DecideContinueOrSwitch", "runner"),
         "regions entered, in order",
         initial=[],
     ),
@@ -92,7 +92,7 @@ KEYS: tuple[KeySpec, ...] = (
         "detection",
         "Detection | None",
         ("PointTarget",),
-        ("ProjectToWorld", "runner"),
+        ("ProjectToWorld", "DecideContinueOrSwitch", "runner"),
         "pointed pixels in a view",
     ),
     KeySpec(

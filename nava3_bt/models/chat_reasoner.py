@@ -104,6 +104,25 @@ class ChatReasoner(ReasoningModel):
             raise ModelError("the extraction reply has no 'object'")
         return data
 
+    def rerank(
+        self,
+        goal: GoalInference,
+        remaining: list[str],
+        history: list[ExplorationRecord],
+        global_view: np.ndarray | None,
+    ) -> tuple[str, ...]:
+        """Ask again, with the searches so far, which of the remaining regions to try next."""
+        if len(remaining) < 2:
+            return tuple(remaining)
+        prompt = self.prompts.rerank.format(
+            target=goal.target_object,
+            query=goal.query,
+            history=history_summary(history),
+            regions=", ".join(remaining),
+        )
+        reply = self.chat.complete([user_message(prompt, global_view)], json_reply=True)
+        return _reranked(reply, remaining)
+
     def decide(
         self,
         goal: GoalInference,
@@ -128,6 +147,21 @@ class ChatReasoner(ReasoningModel):
         words = reply.strip().lower().split()
         action = "continue" if words and words[0].strip(".,:!") == "continue" else "switch"
         return Decision(action, reply.strip())
+
+
+def history_summary(history: list[ExplorationRecord]) -> str:
+    """The searches so far, per region in order: waypoints and what happened at each."""
+    regions: dict[str, list[ExplorationRecord]] = {}
+    for record in history:
+        regions.setdefault(record.region, []).append(record)
+    return (
+        "; ".join(
+            f"{region} at {len(records)} waypoint(s): "
+            + ", ".join(f"({r.waypoint[0]:.1f}, {r.waypoint[1]:.1f}) {r.outcome}" for r in records)
+            for region, records in regions.items()
+        )
+        or "nothing yet"
+    )
 
 
 def _canonical(names: object, labels: list[str]) -> list[str]:
@@ -158,6 +192,24 @@ def _in_reply_order(answer: str, labels: list[str]) -> list[str]:
         if label not in ranked:
             ranked.append(label)
     return ranked
+
+
+def _reranked(reply: str, remaining: list[str]) -> tuple[str, ...]:
+    """The remaining regions in the order the reply gives (JSON, else the names in its text);
+    any the reply leaves out follow in their previous order."""
+    ranked: list[str] = []
+    match = re.search(r"\{.*\}", reply, re.DOTALL)
+    if match is not None:
+        try:
+            data = json.loads(match.group(0))
+            ranked = _canonical(data.get("regions") if isinstance(data, dict) else None, remaining)
+        except json.JSONDecodeError:
+            ranked = []
+    if not ranked:
+        ranked = _in_reply_order(reply, remaining)
+    if not ranked:
+        raise ModelError("the re-ranking reply names none of the remaining regions")
+    return (*ranked, *(r for r in remaining if r not in ranked))
 
 
 def _level(regions: list[RegionOption], label: str) -> str:

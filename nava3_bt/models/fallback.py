@@ -48,6 +48,9 @@ class FallbackReasoner(ReasoningModel):
             else decision
         )
 
+    def rerank(self, goal, remaining, history, global_view) -> tuple[str, ...]:
+        return self._first(lambda m: m.rerank(goal, remaining, history, global_view))[0]
+
     def _first(self, ask):
         reasons = []
         for model in self.chain:

@@ -113,6 +113,18 @@ class ReasoningModel(abc.ABC):
     ) -> Decision:
         """After a scan without the target: keep exploring `region` or switch."""
 
+    def rerank(
+        self,
+        goal: GoalInference,
+        remaining: list[str],
+        history: list[ExplorationRecord],
+        global_view: np.ndarray | None,
+    ) -> tuple[str, ...]:
+        """On leaving a region: the regions not yet searched, most likely first, in the light
+        of the searches so far (the paper's switching "based on previous searches"). This
+        default keeps the reasoner's own first ranking: its scores do not learn from history."""
+        return tuple(remaining)
+
 
 class PointingModel(abc.ABC):
     """The Pointing-VLM: answers with points as text, in the format its backend declares."""

@@ -48,6 +48,12 @@ class Prompts:
         "around the robot. Should you continue exploring {region} or switch to another region? Answer with the "
         "single word 'continue' or 'switch' first, then one sentence why."
     )
+    rerank: str = (
+        "You are searching for the {target} (wanted: {query}). Searched so far: {history}. "
+        "The image is the top-down scene view S_global. Based on the previous searches, rank the "
+        "regions not yet searched by how likely they hold the {target}. Reply with JSON only: "
+        '{{"regions": [<most likely first>]}}, using only these names: {regions}.'
+    )
     point: str = "Locate several points on the {query}. {format}"
     exploration_point: str = (
         "The image is a top-down map of the area around the robot; white is unknown. Locate one point on free "
@@ -83,6 +89,7 @@ PLACEHOLDERS: dict[str, tuple[str, ...]] = {
     "extraction_object": (),
     "extraction_region": ("regions",),
     "decide": ("target", "query", "region", "waypoints", "history"),
+    "rerank": ("target", "query", "history", "regions"),
     "point": ("query", "format"),
     "exploration_point": ("target", "format"),
     "verify": ("query",),
