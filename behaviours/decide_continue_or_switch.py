@@ -13,7 +13,15 @@ from nava3_bt.workers import WorkerCall
 
 
 class DecideContinueOrSwitch(MissionLeaf):
-    READS = ("goal", "region", "waypoint", "region_waypoints_left", "detection", "regions_visited")
+    READS = (
+        "goal",
+        "region",
+        "waypoint",
+        "region_waypoints_left",
+        "detection",
+        "regions_visited",
+        "candidate_start",
+    )
     WRITES = ("history", "switch_region", "goal")
 
     def initialise(self) -> None:
@@ -62,7 +70,7 @@ class DecideContinueOrSwitch(MissionLeaf):
         return Status.SUCCESS
 
     def _remaining(self) -> list[str]:
-        visited = set(self.bb.regions_visited)
+        visited = set(self.bb.regions_visited[self.bb.candidate_start :])  # for this candidate
         return [r for r in self.bb.goal.ranked_regions if r not in visited]
 
     def _ask_rerank(self) -> Status:

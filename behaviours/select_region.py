@@ -3,14 +3,17 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.models.candidates import candidate_goal, candidate_index, candidate_names
 from nava3_bt.models.interfaces import RegionOption
 
 
 class SelectRegion(MissionLeaf):
     """Stay in the current region while it has waypoints left and no switch was decided;
-    otherwise take the highest-ranked unvisited region. Fails when none is left."""
+    otherwise take the highest-ranked region not yet searched for the current target. When
+    none is left, the search moves to the goal's next candidate object (its regions searched
+    afresh); fails when no candidate is left."""
 
-    READS = ("goal",)
+    READS = ("goal", "candidate_start")
     WRITES = (
         "region",
         "regions_visited",
@@ -18,6 +21,8 @@ class SelectRegion(MissionLeaf):
         "switch_region",
         "planned_point",
         "search_exhausted",
+        "goal",
+        "candidate_start",
     )
 
     def update(self) -> Status:
@@ -25,21 +30,43 @@ class SelectRegion(MissionLeaf):
         if current is not None and not self.bb.switch_region and self.bb.region_waypoints_left > 0:
             self.feedback_message = f"staying in {current.label}"
             return Status.SUCCESS
+        while True:
+            if self._next_region():
+                return Status.SUCCESS
+            goal = self.bb.goal
+            names, index = candidate_names(goal), candidate_index(goal)
+            if index + 1 >= len(names):
+                break
+            # This candidate's regions are exhausted: search for the next one instead of failing.
+            self.bb.goal = candidate_goal(goal, index + 1)
+            self.bb.candidate_start = len(self.bb.regions_visited)
         visited = list(self.bb.regions_visited)
-        for label in self.bb.goal.ranked_regions:
+        self.bb.search_exhausted = True
+        names = candidate_names(self.bb.goal)
+        tried = f" for {len(names)} candidates ({', '.join(names)})" if len(names) > 1 else ""
+        return self.fail(f"target not found after exploring {len(visited)} regions{tried}")
+
+    def _next_region(self) -> bool:
+        """Enter the best region not yet searched for the current candidate, if any."""
+        visited = list(self.bb.regions_visited)
+        searched = visited[self.bb.candidate_start :]
+        goal = self.bb.goal
+        for label in goal.ranked_regions:
             region = self.context.region(label)
-            if region is None or label in visited or self._covered(region, visited):
+            if region is None or label in searched or self._covered(region, searched):
                 continue
-            visited.append(label)
-            self.bb.regions_visited = visited
+            self.bb.regions_visited = [*visited, label]
             self.bb.region = region
             self.bb.region_waypoints_left = self.context.settings.waypoints_per_region
             self.bb.switch_region = False
             self.bb.planned_point = None
-            self.feedback_message = f"searching {label}"
-            return Status.SUCCESS
-        self.bb.search_exhausted = True
-        return self.fail(f"target not found after exploring {len(visited)} regions")
+            names = candidate_names(goal)
+            which = (
+                f" (candidate {candidate_index(goal) + 1}/{len(names)})" if len(names) > 1 else ""
+            )
+            self.feedback_message = f"searching {label} for the {goal.target_object}{which}"
+            return True
+        return False
 
     def _covered(self, region: RegionOption, visited: list[str]) -> bool:
         """A room whose finer region was searched counts as visited, and vice versa."""

@@ -31,7 +31,9 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec(
         "goal",
         "GoalInference",
-        ("ReasonGoal", "DecideContinueOrSwitch"),  # the latter re-ranks the regions left
+        # DecideContinueOrSwitch re-ranks the regions left; SelectRegion moves to the next
+        # candidate object when the current one's regions are exhausted.
+        ("ReasonGoal", "DecideContinueOrSwitch", "SelectRegion"),
         ("SelectRegion", "PointTarget", "DecideContinueOrSwitch", "PickExplorationPoint", "runner"),
         "target object, pointing query, ranked regions, rationale",
     ),
@@ -49,6 +51,14 @@ KEYS: tuple[KeySpec, ...] = (
         ("DecideContinueOrSwitch", "runner"),
         "regions entered, in order",
         initial=[],
+    ),
+    KeySpec(
+        "candidate_start",
+        "int",
+        ("SelectRegion",),
+        ("SelectRegion", "DecideContinueOrSwitch"),
+        "where in regions_visited the current candidate's search began",
+        initial=0,
     ),
     KeySpec(
         "region_waypoints_left",

@@ -31,6 +31,7 @@ from nava3_bt.mapping.map_directory import MapBundle
 from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.report import MissionReport, pose_list
 from nava3_bt.mission.runner import MissionRunner, RunOutcome, TickObserver
+from nava3_bt.models.candidates import candidate_names
 from nava3_bt.models.interfaces import PointingModel, ReasoningModel, RegionOption
 from nava3_bt.models.registry import build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
@@ -277,4 +278,5 @@ class Mission(abc.ABC):
             model_calls=len(self.models.records),
             perception=perception_note(self.context.pointer),
             perception_checks=perception_checks(self.models.records),
+            candidates=candidate_names(goal) if goal else None,
         )

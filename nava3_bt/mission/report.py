@@ -72,6 +72,8 @@ class MissionReport:
     # inconsistent (dropped by the scan's agreement check); presence checks: present, absent,
     # unclear. Every refusal and verification, counted.
     perception_checks: dict[str, int] | None = None
+    # The global policy's ranked target candidates (target_object: the one searched last).
+    candidates: list[str] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         data = asdict(self)

@@ -63,6 +63,7 @@ class ChatReasoner(ReasoningModel):
             target = str(extracted["object"]).strip()
             query = str(extracted.get("query") or target).strip()
             ranked = _canonical(extracted.get("regions", []), labels)
+            alternatives = extracted.get("alternatives")
         except (ModelError, KeyError, TypeError):
             # The demo's way: two follow-up questions, for models without JSON.
             target = (
@@ -75,17 +76,22 @@ class ChatReasoner(ReasoningModel):
             )
             ranked = _in_reply_order(answer, labels)
             query = target
+            alternatives = None
         if not target:
             raise ModelError("the model named no object")
         ranked += [
             label for label in labels if label not in ranked and _level(regions, label) == "room"
         ]
+        # Chat models give no probabilities: alternatives carry 0.0, the target 1.0.
+        others = [str(a).strip() for a in (alternatives if isinstance(alternatives, list) else [])]
+        others = [a for a in others if a and a.lower() != target.lower()][:2]
         return GoalInference(
             target_object=target,
             query=query,
             ranked_regions=tuple(ranked),
             rationale=thinking,
             raw_reply=thinking,
+            candidates=((target, 1.0), *((a, 0.0) for a in others)) if others else (),
         )
 
     def _extract_json(self, history: list[dict[str, Any]], listing: str) -> dict[str, Any]:

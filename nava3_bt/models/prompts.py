@@ -33,7 +33,8 @@ class Prompts:
     extraction: str = (
         "Based on your answer, reply with JSON only, no other text: "
         '{{"object": "<the object to find>", "query": "<the object with any spatial qualifier from the '
-        'instruction>", "regions": [<the optional regions, most likely first>]}}. '
+        'instruction>", "regions": [<the optional regions, most likely first>], "alternatives": '
+        "[<up to two other objects that would also serve, best first>]}}. "
         "Use only these region names: {regions}."
     )
     extraction_object: str = (
