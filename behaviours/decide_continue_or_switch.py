@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.mapping.seen_floor import SeenFloor
 from nava3_bt.models.interfaces import ExplorationRecord
 from nava3_bt.models.point_parsing import parse_points
 from nava3_bt.workers import WorkerCall
@@ -21,13 +22,20 @@ class DecideContinueOrSwitch(MissionLeaf):
         "detection",
         "regions_visited",
         "candidate_start",
+        "scan",
+        "seen_floor",
     )
-    WRITES = ("history", "switch_region", "goal")
+    WRITES = ("history", "switch_region", "goal", "seen_floor")
 
     def initialise(self) -> None:
         ctx = self.context
         region = self.bb.region
         self._rerank: WorkerCall | None = None
+        # What this scan saw of the floor: the region is left once most of it has been seen.
+        seen = self.bb.seen_floor or SeenFloor(ctx.grid)
+        seen.mark_scan(self.bb.scan)
+        self.bb.seen_floor = seen
+        self._coverage = seen.coverage(region.polygon)
         # A detection this step that did not end the mission was seen, then not reached.
         outcome = "not seen" if self.bb.detection is None else "seen but not reached"
         self.bb.history = [
@@ -59,12 +67,19 @@ class DecideContinueOrSwitch(MissionLeaf):
         except Exception as exc:
             decision = None
             self.feedback_message = f"decision failed ({exc}); switching region"
+        seen_enough = self._coverage >= self.context.settings.region_coverage
         switch = (
-            decision is None or decision.action != "continue" or self.bb.region_waypoints_left <= 0
+            decision is None
+            or decision.action != "continue"
+            or self.bb.region_waypoints_left <= 0
+            or seen_enough
         )
         self.bb.switch_region = switch
         if decision is not None:
-            self.feedback_message = f"{'switch' if switch else 'continue'}: {decision.rationale}"
+            why = f"{self._coverage:.0%} of its floor seen; " if seen_enough else ""
+            self.feedback_message = (
+                f"{'switch' if switch else 'continue'}: {why}{decision.rationale}"
+            )
         if switch:
             return self._ask_rerank()
         return Status.SUCCESS

@@ -1,4 +1,5 @@
-"""Where to scan next: a random reachable point in the region, or the planned exploration point."""
+"""Where to scan next: a reachable point in the region where the least floor has been seen,
+or the planned exploration point."""
 
 from __future__ import annotations
 
@@ -6,19 +7,37 @@ from shapely.geometry import Polygon
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 
+CANDIDATES = 12  # random reachable points drawn; the one with the most unseen floor wins
+UNSEEN_RADIUS = 2.5  # m around a candidate whose unseen floor a scan there would see
+
 
 class SampleWaypoint(MissionLeaf):
-    """A uniformly random, reachable, free point inside the region (as the paper samples)."""
+    """A reachable, free point inside the region: the paper samples one uniformly; here the
+    best of a few such draws, by how much unseen floor lies around it (once a scan was made)."""
 
-    READS = ("region", "region_waypoints_left")
+    READS = ("region", "region_waypoints_left", "seen_floor")
     WRITES = ("waypoint", "region_waypoints_left")
 
     def update(self) -> Status:
         region = self.bb.region
         pose = self.context.base.pose()
         shape = Polygon(region.polygon)
-        point = self.context.planner.sample_in_polygon(
-            shape, self.context.rng, reachable_from=(pose.x, pose.y)
+        seen = self.bb.seen_floor
+        draws = 1 if seen is None else CANDIDATES
+        points = [
+            p
+            for _ in range(draws)
+            if (
+                p := self.context.planner.sample_in_polygon(
+                    shape, self.context.rng, reachable_from=(pose.x, pose.y)
+                )
+            )
+            is not None
+        ]
+        point = (
+            max(points, key=lambda p: seen.unseen_near(p, UNSEEN_RADIUS))
+            if points and seen is not None
+            else (points[0] if points else None)
         )
         if point is None:
             self.bb.region_waypoints_left = 0

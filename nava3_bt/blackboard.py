@@ -94,7 +94,7 @@ KEYS: tuple[KeySpec, ...] = (
         "scan",
         "list[ScanView]",
         ("PanoramicScan",),
-        ("PointTarget",),
+        ("PointTarget", "DecideContinueOrSwitch"),
         "frames of the last panorama, with poses",
         initial=[],
     ),
@@ -119,6 +119,13 @@ KEYS: tuple[KeySpec, ...] = (
         ("PickExplorationPoint",),
         "waypoints explored and what happened there",
         initial=[],
+    ),
+    KeySpec(
+        "seen_floor",
+        "SeenFloor | None",
+        ("DecideContinueOrSwitch",),
+        ("DecideContinueOrSwitch", "SampleWaypoint"),
+        "the floor the scans have seen, on the map: regions are left once mostly seen",
     ),
     KeySpec(
         "search_exhausted",

@@ -142,7 +142,9 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         type=int,
         default=defaults.waypoints_per_region,
         metavar="N",
-        help=f"waypoints explored in a region before switching (default {defaults.waypoints_per_region})",
+        help="most waypoints explored in a region before switching; it is left sooner once"
+        f" {defaults.region_coverage:.0%} of its floor has been seen (default"
+        f" {defaults.waypoints_per_region})",
     )
     run.add_argument(
         "--timeout",

@@ -22,7 +22,10 @@ class MissionSettings:
     # field of view needs for `scan_overlap_deg` between neighbours (nava3_bt/panorama.py).
     views_per_scan: int | None = None
     scan_overlap_deg: float = 10.0
-    waypoints_per_region: int = 2  # waypoints explored in a region before switching
+    # Waypoint budget of a region: it is left sooner once `region_coverage` of its free floor
+    # has been in view (mapping/seen_floor.py), or when the Reasoning-VLM says switch.
+    waypoints_per_region: int = 6
+    region_coverage: float = 0.8
     point_retries: int = 1  # extra tries when the Pointing-VLM's reply is unreadable
     standoff: float = 0.7  # m between the robot and the target point when approaching
     success_radius: float = 1.0  # m: NavA3's success distance
