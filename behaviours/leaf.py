@@ -33,6 +33,8 @@ class MissionLeaf(py_trees.behaviour.Behaviour):
             compute=ctx.compute,
             clock=ctx.clock,
             max_replans=ctx.settings.max_replans,
+            layer=ctx.layer,
+            robot_radius=ctx.robot_radius,
         )
 
     def fail(self, reason: str) -> Status:

@@ -67,3 +67,32 @@ class Camera(Closeable):
     @abc.abstractmethod
     def capture(self) -> RGBDFrame:
         """Return the latest aligned frame."""
+
+    def capture_depth(self, decimation: int) -> RGBDFrame:
+        """A decimated frame for avoidance and localisation while driving: every
+        `decimation`-th pixel of a full capture, intrinsics scaled to match. Drivers that can
+        produce it cheaper (a low-resolution render, a device-side filter) override this."""
+        return decimated(self.capture(), decimation)
+
+
+def decimated(frame: RGBDFrame, step: int) -> RGBDFrame:
+    """Every `step`-th pixel of a frame (pixel centres kept), with matching intrinsics."""
+    k = frame.intrinsics
+    scaled = CameraIntrinsics(
+        width=len(range(0, k.width, step)),
+        height=len(range(0, k.height, step)),
+        fx=k.fx / step,
+        fy=k.fy / step,
+        cx=k.cx / step,
+        cy=k.cy / step,
+    )
+    ids = frame.instance_ids[::step, ::step] if frame.instance_ids is not None else None
+    return RGBDFrame(
+        rgb=frame.rgb[::step, ::step],
+        depth=frame.depth[::step, ::step],
+        intrinsics=scaled,
+        base_from_camera=frame.base_from_camera,
+        timestamp=frame.timestamp,
+        instance_ids=ids,
+        pose=frame.pose,
+    )

@@ -19,11 +19,13 @@ from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.errors import UserError
 from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
 from nava3_bt.limits import MAX_CAMERA_SIDE_PX
+from nava3_bt.navigation.localisation import LOCALISERS
 from nava3_bt.ros2.settings import Ros2Settings, parse_ros2_section
 from nava3_bt.yaml_document import (
     DocumentProblem,
     Section,
     choice,
+    flag,
     located_problems,
     non_negative,
     number,
@@ -63,6 +65,16 @@ class CameraProfile:
 
 
 @dataclass(frozen=True)
+class NavigationProfile:
+    """How the executive localises and sees obstacles on this robot (docs/navigation.md)."""
+
+    localiser: str = "depth-scan"  # odometry | base | depth-scan
+    live_sensing: bool = True  # stream decimated depth into the obstacle layer while driving
+    sensing_period: float = 0.2  # s between streamed frames
+    layer_decay: float = 8.0  # s a mark lasts unseen
+
+
+@dataclass(frozen=True)
 class RobotProfile:
     name: str
     driver: str
@@ -78,6 +90,7 @@ class RobotProfile:
     tcp: dict[str, Any] = field(default_factory=dict)  # host, port
     dds: dict[str, Any] = field(default_factory=dict)  # domain_id, network_interface
     ros2: Ros2Settings | None = None  # the ros2 driver: domain, topics, QoS, frames
+    navigation: NavigationProfile = field(default_factory=NavigationProfile)
     source: str = ""
 
 
@@ -162,6 +175,28 @@ def _pose(value: Any, path: str) -> Pose2D:
     return Pose2D(x, y, math.radians(yaw_deg))
 
 
+def _within(low: float, high: float):
+    def convert(value: Any, path: str) -> float:
+        checked = number(value, path)
+        if not low <= checked <= high:
+            raise DocumentProblem(path, f"must be between {low:g} and {high:g}, got {value!r}")
+        return checked
+
+    return convert
+
+
+def _navigation(value: Any, path: str) -> NavigationProfile:
+    section = Section(value, path)
+    navigation = NavigationProfile(
+        localiser=section.get("localiser", choice(LOCALISERS), "depth-scan"),
+        live_sensing=section.get("live_sensing", flag, True),
+        sensing_period=section.get("sensing_period", _within(0.05, 2.0), 0.2),
+        layer_decay=section.get("layer_decay", _within(0.5, 120.0), 8.0),
+    )
+    section.done()
+    return navigation
+
+
 def _mapping(value: Any, path: str) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise DocumentProblem(path, f"expected a mapping, got {value!r}")
@@ -185,6 +220,7 @@ def _parse(top: Section, source: str) -> RobotProfile:
         tcp=top.get("tcp", _connection({"host": str, "port": int}), {}),
         dds=top.get("dds", _connection({"domain_id": int, "network_interface": str}), {}),
         ros2=top.get("ros2", parse_ros2_section, None),
+        navigation=top.get("navigation", _navigation, NavigationProfile()),
         source=source,
     )
     top.done()

@@ -16,7 +16,7 @@ from nava3_bt.frames import Pose2D
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.conditions import PeopleCondition
 
-WAIT_MARGIN = 0.1  # m: a person stops this short of the robot rather than walk into it
+WAIT_MARGIN = 0.4  # m: a person stops this short of the robot (personal space), not into it
 
 
 @dataclass

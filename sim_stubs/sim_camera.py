@@ -58,6 +58,8 @@ class SimCamera(Camera):
         self._clock = clock
         self._noise = noise
         self._cylinders = cylinders
+        self._decimated: dict[int, Renderer] = {}
+        self._stream_rng = np.random.default_rng([noise.seed if noise else 0, 17])
         self._rng = np.random.default_rng(noise.seed) if noise is not None else None
 
     @property
@@ -76,6 +78,38 @@ class SimCamera(Camera):
             rgb=view.rgb,
             depth=depth,
             intrinsics=self._intrinsics,
+            base_from_camera=self._base_from_camera.copy(),
+            timestamp=self._clock.now(),
+            instance_ids=view.instance_ids,
+        )
+
+    def capture_depth(self, decimation: int) -> RGBDFrame:
+        """A low-resolution render (1/decimation per side) rather than a full frame sliced:
+        streaming depth at 5 Hz costs a sixteenth of a full capture."""
+        renderer = self._decimated.get(decimation)
+        if renderer is None:
+            k = self._intrinsics
+            scaled = CameraIntrinsics(
+                width=len(range(0, k.width, decimation)),
+                height=len(range(0, k.height, decimation)),
+                fx=k.fx / decimation,
+                fy=k.fy / decimation,
+                cx=k.cx / decimation,
+                cy=k.cy / decimation,
+            )
+            renderer = self._decimated[decimation] = Renderer(self._renderer.geometry, scaled)
+        world_from_camera = world_from_base(self._base.true_pose()) @ self._base_from_camera
+        view = renderer.render(
+            world_from_camera, cylinders=self._cylinders() if self._cylinders else ()
+        )
+        depth = view.depth
+        if self._noise is not None:
+            # Its own noise stream: streaming must not shift the noise of full captures.
+            depth = add_depth_noise(depth, self._noise, self._stream_rng)
+        return RGBDFrame(
+            rgb=view.rgb,
+            depth=depth,
+            intrinsics=renderer.intrinsics,
             base_from_camera=self._base_from_camera.copy(),
             timestamp=self._clock.now(),
             instance_ids=view.instance_ids,

@@ -25,7 +25,7 @@ from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.conditions import StaleMapCondition
 from nava3_bt.sim_stubs.world import Box, Solid, World
 
-START_CLEARANCE = 0.8  # m between an obstacle and the robot's start
+START_CLEARANCE = 1.5  # m from the start: a robot is switched on where it has room (and could see)
 GOAL_CLEARANCE = 1.3  # m from the goal: the success radius plus the robot, never blocked
 ON_PATH_SHARE = 0.5  # of the obstacles: on the shortest path to the goal, where one drives
 UNMAPPED_PREFIX = "unmapped/"

@@ -10,3 +10,5 @@ tcp: {host: 192.168.10.10, port: 31001}
 camera:
   driver: realsense
   mount: {x: 0.1, y: 0.0, height: 1.1, pitch_deg: 10.0}
+# The chassis localises itself on its own map and navigates to goals: use its poses.
+navigation: {localiser: base}

@@ -24,3 +24,5 @@ ros2:
 camera:
   driver: ros2
   mount: {x: 0.0, y: 0.0, height: 1.0, pitch_deg: 10.0}
+# AMCL or slam_toolbox publish map -> odom on tf; the driver composes it into its pose.
+navigation: {localiser: base}

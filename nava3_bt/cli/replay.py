@@ -92,6 +92,14 @@ def show(recording: Recording, index: int, out=None) -> None:
     )
     print("\n".join(tree_lines(recording, state)), file=out)
     print("\n".join(blackboard_lines(state)), file=out)
+    truth = next((t["truth"] for t in reversed(recording.ticks[: index + 1]) if "truth" in t), None)
+    if truth is not None:  # simulation: what only the simulator knows
+        x, y, yaw = truth["pose"]
+        print(
+            f"truth (sim only): pose ({x:.2f}, {y:.2f}, {math.degrees(yaw):.0f} deg),"
+            f" {len(truth['people'])} people, {truth['contacts']} contacts",
+            file=out,
+        )
     for call in tick.get("model_calls", []):
         print(f"model call {call['model']}.{call['method']} ({call['seconds']:.2f} s)", file=out)
         print(f"  prompt: {str(call['prompt'])[:400]}", file=out)

@@ -376,11 +376,15 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
             "robot": mission.profile.name,
             "perception": "SIMULATED" if pointer.simulated else pointer.name,
         }
+        if mission.simulated:  # the truth beside the estimate, and what the map lacks
+            meta["conditions"] = mission.config.conditions.name
+            meta["scene_changes"] = mission.scene_changes()
         recorder = RunRecorder(
             args.record or args.report / "run.jsonl",
             root=mission.root,
             context=mission.context,
             meta=meta,
+            truth=mission.truth if mission.simulated else None,
         )
         observers.append(recorder)
     rerun_log = None

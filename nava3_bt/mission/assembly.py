@@ -22,9 +22,9 @@ import py_trees
 from nava3_bt import limits
 from nava3_bt.blackboard import mission_value, reset_mission_state
 from nava3_bt.clock import Clock
-from nava3_bt.drivers.base import Base
+from nava3_bt.drivers.base import Base, NavigatingBase
 from nava3_bt.drivers.camera import Camera
-from nava3_bt.drivers.robot_profile import RobotProfile
+from nava3_bt.drivers.robot_profile import NavigationProfile, RobotProfile
 from nava3_bt.errors import UserError
 from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.map_directory import MapBundle
@@ -36,6 +36,9 @@ from nava3_bt.models.interfaces import PointingModel, ReasoningModel, RegionOpti
 from nava3_bt.models.registry import build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.live_sensing import LiveSensing
+from nava3_bt.navigation.localisation import LocalisedBase, make_localiser
+from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
 from nava3_bt.panorama import gap_warning
 from nava3_bt.trees.nava3_tree import create_nava3_tree
 from nava3_bt.trees.variants import VARIANTS, global_inputs
@@ -127,6 +130,9 @@ class MissionParts:
     pointer: PointingModel
     model_latency: float = 0.0
     sim_step: Callable[[float], None] | None = None  # lock-step simulation; None: wall time
+    navigation: NavigationProfile = field(default_factory=NavigationProfile)
+    robot_radius: float = 0.3
+    robot_height: float = 1.2
 
 
 class PathLength:
@@ -169,8 +175,9 @@ class Mission(abc.ABC):
             )
         self.models = WorkerPool(name="models", latency=parts.model_latency)
         self.compute = WorkerPool(name="compute")
+        base, layer, self.sensing = self._live_navigation(parts)
         self.context = MissionContext(
-            base=parts.base,
+            base=base,
             camera=parts.camera,
             reasoner=parts.reasoner,
             pointer=parts.pointer,
@@ -185,6 +192,8 @@ class Mission(abc.ABC):
             topdown_frame=parts.map.image_frame,
             settings=settings,
             rng=np.random.default_rng(config.seed),
+            layer=layer,
+            robot_radius=parts.robot_radius,
         )
         if warning := gap_warning(settings, parts.camera.intrinsics):
             print(f"nava3: warning: {warning}", file=sys.stderr)  # allowed, but said
@@ -193,6 +202,29 @@ class Mission(abc.ABC):
         reset_mission_state(config.instruction)
         self._trail = PathLength(parts.base)
         self._internal: list[TickObserver] = [self._trail]  # front-ends may add their own
+        if self.sensing is not None:
+            self._internal.insert(0, self.sensing)
+
+    def _live_navigation(self, parts: MissionParts):
+        """The base the tree sees (localised), the live obstacle layer and the sensing that
+        feeds both; a base with its own navigation keeps its own pose and avoidance."""
+        navigation = parts.navigation
+        if isinstance(parts.base, NavigatingBase) or not navigation.live_sensing:
+            return parts.base, None, None
+        base = LocalisedBase(parts.base, make_localiser(navigation.localiser, parts.map.grid))
+        layer = ObstacleLayer(
+            parts.map.grid,
+            LayerSettings(decay=navigation.layer_decay, band=(0.08, parts.robot_height)),
+        )
+        sensing = LiveSensing(
+            base=base,
+            camera=parts.camera,
+            compute=self.compute,
+            clock=parts.clock,
+            layer=layer,
+            period=navigation.sensing_period,
+        )
+        return base, layer, sensing
 
     def run(
         self,
@@ -236,7 +268,7 @@ class Mission(abc.ABC):
         """Leave the base stopped and the drivers closed (every exit path calls it)."""
 
     def final_pose(self) -> Pose2D:
-        return self.parts.base.pose()
+        return self.context.base.pose()
 
     def path_length(self) -> float:
         return self._trail.metres

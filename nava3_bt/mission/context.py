@@ -13,6 +13,7 @@ from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.models.breaker import Breaker
 from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.obstacle_layer import ObstacleLayer
 from nava3_bt.workers import WorkerPool
 
 
@@ -63,6 +64,9 @@ class MissionContext:
     topdown_frame: GridFrame | None = None
     settings: MissionSettings = field(default_factory=MissionSettings)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    # What depth saw while driving (None: no live sensing) and the robot's footprint radius.
+    layer: ObstacleLayer | None = None
+    robot_radius: float = 0.3
     # A leaf that finds the mission cannot go on (a tripped breaker) says why here; the
     # runner ends the mission with it after the tick.
     abort_reason: str = ""

@@ -91,6 +91,9 @@ class RobotMission(Mission):
                     planner=planner,
                     reasoner=reasoner,
                     pointer=pointer,
+                    navigation=self.profile.navigation,
+                    robot_radius=self.profile.footprint_radius,
+                    robot_height=self.profile.height,
                 )
             )
         except BaseException:

@@ -3,15 +3,17 @@ peer), the world's map, offline models by default, and scoring against the groun
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from shapely.geometry import Point
 
 from nava3_bt.blackboard import mission_value
 from nava3_bt.clock import WallClock
-from nava3_bt.drivers.robot_profile import RobotProfile, load_profile
+from nava3_bt.drivers.robot_profile import NavigationProfile, RobotProfile, load_profile
 from nava3_bt.errors import UserError
 from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.map_directory import MapBundle
@@ -141,6 +143,9 @@ class SimMission(Mission):
                     pointer=pointer,
                     model_latency=config.model_latency,
                     sim_step=self.sim.step if lock_step else None,
+                    navigation=self._navigation(config),
+                    robot_radius=self.profile.footprint_radius,
+                    robot_height=self.profile.height,
                 )
             )
         except BaseException:
@@ -205,6 +210,14 @@ class SimMission(Mission):
             crowd=crowd,
         )
 
+    def _navigation(self, config: SimMissionConfig) -> NavigationProfile:
+        """The profile's, except that exact odometry (no odometry condition) needs no
+        correction: the sim then localises by odometry, as the ideal world has always done."""
+        navigation = self.profile.navigation
+        if not config.conditions.odometry.active and navigation.localiser == "depth-scan":
+            return dataclasses.replace(navigation, localiser="odometry")
+        return navigation
+
     def _sample_start(self, planner: GridPlanner, seed: int) -> Pose2D:
         rng = np.random.default_rng(seed + 7919)
         areas = [s.shape for s in self.world.spawn_areas] or [self.world.footprint]
@@ -223,6 +236,29 @@ class SimMission(Mission):
 
     def final_pose(self) -> Pose2D:
         return self.sim.base.true_pose()
+
+    def truth(self) -> dict[str, Any]:
+        """What only the simulator knows, for recordings: never given to the executive."""
+        true = self.sim.base.true_pose()
+        people = self.sim.crowd.people if self.sim.crowd is not None else []
+        return {
+            "pose": [round(true.x, 3), round(true.y, 3), round(true.yaw, 3)],
+            "people": [[round(p.x, 2), round(p.y, 2)] for p in people],
+            "contacts": self.sim.base.contacts,
+        }
+
+    def scene_changes(self) -> dict[str, Any]:
+        """Where today's world differs from the robot's map: for the recording's header."""
+        if self.stale is None:
+            return {"unmapped": [], "moved": []}
+
+        def outline(solid) -> list[list[float]]:
+            return [[round(x, 3), round(y, 3)] for x, y in solid.footprint().exterior.coords]
+
+        return {
+            "unmapped": [outline(s) for s in self.stale.unmapped],
+            "moved": [outline(self.world.solid(i)) for i in self.stale.moved],
+        }
 
     def path_length(self) -> float:
         return self.sim.base.distance_travelled

@@ -15,14 +15,17 @@ from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
 from nava3_bt.frames import Pose2D
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.obstacle_layer import ObstacleLayer
 from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.workers import WorkerCall, WorkerPool
 
 Status = py_trees.common.Status
 Point2 = tuple[float, float]
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
-BACK_UP_SPEED = 0.15  # m/s
-BACK_UP_SECONDS = 1.5
+WAIT_SECONDS = 3.0  # something on the path (a person crossing): wait, then plan around it
+STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
+DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
+CHECK_STEP = 0.05  # m between footprint checks along the path ahead
 
 
 @dataclass
@@ -40,7 +43,15 @@ class PathDrive:
         compute: WorkerPool,
         clock: Clock,
         max_replans: int,
+        layer: ObstacleLayer | None = None,
+        robot_radius: float = 0.3,
     ) -> None:
+        """`layer`: the live obstacle layer; with it, plans avoid what depth saw and the
+        path ahead is checked every tick (contact is a last resort, never the sensor)."""
+        self.layer = layer
+        self.robot_radius = robot_radius
+        self._speed = 0.0
+        self._blocked_since: float | None = None
         self.base = base
         self.planner = planner
         self.compute = compute
@@ -50,14 +61,13 @@ class PathDrive:
         self._plan_call: WorkerCall | None = None
         self._follower: PurePursuit | None = None
         self._replans = 0
-        self._backing_up_until: float | None = None
         self._best_remaining = math.inf
         self._last_progress = 0.0
 
     def start(self, goal: Point2) -> None:
         self.goal = goal
         self._replans = 0
-        self._backing_up_until = None
+        self._blocked_since = None
         self._request_plan()
 
     def _request_plan(self) -> None:
@@ -65,8 +75,16 @@ class PathDrive:
         start = (pose.x, pose.y)
         self._follower = None
         self._plan_call = self.compute.submit(
-            "planner", "plan", f"{start} -> {self.goal}", self.planner.plan, start, self.goal
-        )
+            "planner", "plan", f"{start} -> {self.goal}", self._plan, start, self.goal,
+            self.clock.now(),
+        )  # fmt: skip
+
+    def _plan(self, start: Point2, goal: Point2, now: float) -> list[Point2] | None:
+        """On the prior map, or the prior map with the live layer's marks (worker thread)."""
+        if self.layer is None:
+            return self.planner.plan(start, goal)
+        fused = GridPlanner(self.layer.fused(now), self.planner.settings)
+        return fused.plan(start, goal)
 
     def poll(self) -> DriveOutcome:
         if self._plan_call is not None:
@@ -95,40 +113,83 @@ class PathDrive:
         now = self.clock.now()
         if remaining < self._best_remaining - 0.05:
             self._best_remaining, self._last_progress = remaining, now
-        if self._backing_up_until is not None:
-            if now < self._backing_up_until:
-                self.base.set_velocity(-BACK_UP_SPEED, 0.0)
-                return DriveOutcome(Status.RUNNING, "backing away from an obstacle")
-            self._backing_up_until = None
-            self.base.stop()
-            self._request_plan()
-            return DriveOutcome(
-                Status.RUNNING, f"blocked, replanning ({self._replans}/{self.max_replans})"
-            )
+        ahead = None
+        if self.layer is not None:
+            ahead = self._clear_ahead(pose, now)
+            if ahead is not None and ahead <= 0.0:
+                return self._wait_or_replan(now)
+            self._blocked_since = None
         collided = self.base.health().collided
         if collided or now - self._last_progress > STALL_SECONDS:
             self.base.stop()
             if self._replans >= self.max_replans:
                 return DriveOutcome(Status.FAILURE, "path blocked")
             self._replans += 1
-            if collided:
-                # Nav2's BackUp recovery: leave the contact before planning again.
-                self._backing_up_until = now + BACK_UP_SECONDS
-                return DriveOutcome(Status.RUNNING, "backing away from an obstacle")
+            # No backing up: the camera sees only ahead, and reversing into space it has not
+            # seen is how robots hit things (Nav2's BackUp). Plan again from here instead.
             self._request_plan()
+            what = "in contact" if collided else "stalled"
             return DriveOutcome(
-                Status.RUNNING, f"stalled, replanning ({self._replans}/{self.max_replans})"
+                Status.RUNNING, f"{what}, replanning ({self._replans}/{self.max_replans})"
             )
         command = self._follower.command(pose)
-        self.base.set_velocity(command.linear, command.angular, command.lateral)
+        linear = command.linear
+        if ahead is not None and linear > 0.0:
+            # Slow down when the first obstacle ahead is within twice the stopping distance.
+            linear = min(linear, max(0.1, ahead))
+        self._speed = abs(linear)
+        self.base.set_velocity(linear, command.angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
+
+    def _wait_or_replan(self, now: float) -> DriveOutcome:
+        """Something stands on the path ahead: stop, wait a little (people walk on), then
+        plan around it with the live layer."""
+        self.base.stop()
+        self._speed = 0.0
+        self._last_progress = now  # waiting is not stalling
+        if self._blocked_since is None:
+            self._blocked_since = now
+        if now - self._blocked_since < WAIT_SECONDS:
+            return DriveOutcome(Status.RUNNING, "obstacle ahead, waiting")
+        self._blocked_since = None
+        if self._replans >= self.max_replans:
+            return DriveOutcome(Status.FAILURE, "path blocked by an obstacle the map does not have")
+        self._replans += 1
+        self._request_plan()
+        return DriveOutcome(
+            Status.RUNNING,
+            f"obstacle ahead, planning around it ({self._replans}/{self.max_replans})",
+        )
+
+    def _clear_ahead(self, pose: Pose2D, now: float) -> float | None:
+        """Free distance along the path before the footprint would meet a live mark, beyond
+        the braking distance plus a margin (<= 0: stop now); None when nothing is in reach."""
+        assert self.layer is not None and self._follower is not None
+        stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
+        horizon = 2.0 * stopping + 0.3
+        travelled = 0.0
+        previous = (pose.x, pose.y)
+        for point in self._follower.path[self._follower.index :]:
+            length = math.dist(previous, point)
+            steps = max(1, math.ceil(length / CHECK_STEP))
+            for k in range(1, steps + 1):
+                x = previous[0] + (point[0] - previous[0]) * k / steps
+                y = previous[1] + (point[1] - previous[1]) * k / steps
+                along = travelled + length * k / steps
+                if along > horizon:
+                    return None
+                if self.layer.blocked_near(x, y, self.robot_radius, now):
+                    return along - stopping
+            travelled += length
+            previous = point
+        return None
 
     def cancel(self) -> None:
         if self._plan_call is not None:
             self._plan_call.cancel()
             self._plan_call = None
         self._follower = None
-        self._backing_up_until = None
+        self._blocked_since = None
         self.base.stop()
 
 

@@ -37,6 +37,11 @@ class PurePursuit:
         self.settings = settings or FollowerSettings()
         self._index = 0
 
+    @property
+    def index(self) -> int:
+        """The path point being steered for: those before it are behind the robot."""
+        return self._index
+
     def remaining(self, pose: Pose2D) -> float:
         points = [(pose.x, pose.y), *self.path[self._index :]]
         return sum(math.dist(a, b) for a, b in itertools.pairwise(points))

@@ -14,6 +14,7 @@ import enum
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -87,8 +88,18 @@ class RunRecorder:
     """A runner observer: `on_tick` after every tick writes what changed since the last line."""
 
     def __init__(
-        self, path: Path, *, root: py_trees.behaviour.Behaviour, context: MissionContext, meta: dict
+        self,
+        path: Path,
+        *,
+        root: py_trees.behaviour.Behaviour,
+        context: MissionContext,
+        meta: dict,
+        truth: Callable[[], dict[str, Any]] | None = None,
     ) -> None:
+        """`truth`: in simulation, what only the simulator knows (true pose, people,
+        contacts), recorded beside the estimate under "truth" for debugging and reports."""
+        self.truth = truth
+        self._truth: dict[str, Any] | None = None
         self.path = path
         self.root = root
         self.context = context
@@ -155,7 +166,8 @@ class RunRecorder:
         )
         if moved:
             self._pose = here
-        if not (changed_status or changed_messages or changed_keys or calls or moved):
+        truth = self._changed_truth()
+        if not (changed_status or changed_messages or changed_keys or calls or moved or truth):
             return
         line: dict[str, Any] = {
             "type": "tick",
@@ -172,7 +184,24 @@ class RunRecorder:
             line["model_calls"] = calls
         if moved:
             line["pose"] = list(here)
+        if truth:
+            line["truth"] = truth
         self._write(line)
+
+    def _changed_truth(self) -> dict[str, Any] | None:
+        """The truth when it moved by more than 2 cm (or a contact count changed)."""
+        if self.truth is None:
+            return None
+        now = self.truth()
+        last = self._truth
+        if last is not None and now["contacts"] == last["contacts"]:
+            moved = math.dist(now["pose"][:2], last["pose"][:2]) > 0.02 or any(
+                math.dist(a, b) > 0.05 for a, b in zip(now["people"], last["people"], strict=True)
+            )
+            if not moved:
+                return None
+        self._truth = now
+        return now
 
     def _finished_calls(self, everything: bool = False) -> list[dict[str, Any]]:
         """Model calls that returned since the last line (at the end: all, cancelled too)."""

@@ -46,11 +46,42 @@ def _pixel(frame: GridFrame, height: int, x: float, y: float) -> tuple[int, int]
     return round(col), round(row)
 
 
+def _draw_truth(image: np.ndarray, frame: GridFrame, recording: Recording) -> None:
+    """Simulation only: what the map lacks (unmapped obstacles filled orange, moved furniture
+    outlined), the true trajectory (green, beside the estimate in red), the people's last
+    places (blue) and each contact (black cross)."""
+    height = image.shape[0]
+    changes = recording.header.get("scene_changes") or {}
+
+    def polygon(points) -> np.ndarray:
+        return np.array([_pixel(frame, height, x, y) for x, y in points], dtype=np.int32)
+
+    for outline in changes.get("unmapped", []):
+        cv2.fillPoly(image, [polygon(outline).reshape(-1, 1, 2)], (240, 140, 0))
+    for outline in changes.get("moved", []):
+        cv2.polylines(image, [polygon(outline).reshape(-1, 1, 2)], True, (240, 140, 0), 1)
+    truths = [t["truth"] for t in recording.ticks if t.get("truth")]
+    if not truths:
+        return
+    path = polygon([t["pose"][:2] for t in truths])
+    if len(path) > 1:
+        cv2.polylines(image, [path.reshape(-1, 1, 2)], False, (0, 170, 60), 2, cv2.LINE_AA)
+    for x, y in truths[-1]["people"]:
+        cv2.circle(image, _pixel(frame, height, x, y), 9, (40, 90, 220), -1)
+    contacts = 0
+    for truth in truths:
+        if truth["contacts"] > contacts:
+            contacts = truth["contacts"]
+            x, y = truth["pose"][:2]
+            cv2.drawMarker(image, _pixel(frame, height, x, y), (0, 0, 0), cv2.MARKER_CROSS, 16, 3)
+
+
 def global_view_with_trajectory(
     annotated: np.ndarray, frame: GridFrame, recording: Recording, goal_polygon: list | None
 ) -> np.ndarray:
     image = np.ascontiguousarray(annotated.copy())
     height = image.shape[0]
+    _draw_truth(image, frame, recording)
     poses = [t["pose"] for t in recording.ticks if t.get("pose")]
     points = np.array([_pixel(frame, height, x, y) for x, y, _ in poses], dtype=np.int32)
     if len(points) > 1:

@@ -1,0 +1,80 @@
+"""Depth frames as points on the floor plane: what the obstacle layer marks and what the
+localiser matches. A height band above the floor and below the robot's top keeps the
+floor, the ceiling and table tops the robot passes under out."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import Pose2D, world_from_base
+
+
+@dataclass(frozen=True)
+class DepthPoints:
+    """Points of one frame in the map frame (from the pose given), and the sensor origin."""
+
+    origin: tuple[float, float]  # camera position on the floor plane
+    obstacles: np.ndarray  # (N, 2) hits inside the height band
+    free_ends: np.ndarray  # (M, 2) per bearing, where the observed free space ends...
+    free_starts: np.ndarray  # (M,) ...and from how far (m): nearer, the floor is not seen
+    scan: np.ndarray  # (K, 2) per image column the nearest band hit: a virtual laser scan
+
+
+def depth_points(
+    frame: RGBDFrame,
+    pose: Pose2D,
+    *,
+    band: tuple[float, float],
+    max_range: float = 4.0,
+) -> DepthPoints:
+    """`pose`: the base's pose estimate at capture; `band`: heights (m) that block the robot."""
+    depth = frame.depth
+    k = frame.intrinsics
+    rows, cols = np.mgrid[0 : depth.shape[0], 0 : depth.shape[1]]
+    valid = np.isfinite(depth) & (depth > 0.05)
+    z = np.where(valid, depth, max_range)
+    z = np.minimum(z, max_range)
+    # Optical frame points, then map frame: world_from_base(pose) @ base_from_camera.
+    x = (cols - k.cx) * z / k.fx
+    y = (rows - k.cy) * z / k.fy
+    points = np.stack([x, y, z], axis=-1).reshape(-1, 3)
+    transform = world_from_base(pose) @ frame.base_from_camera
+    world = points @ transform[:3, :3].T + transform[:3, 3]
+    world = world.reshape(depth.shape[0], depth.shape[1], 3)
+    height = world[..., 2]
+    seen = valid & (depth <= max_range)
+    hit = seen & (height >= band[0]) & (height <= band[1])
+    floor = seen & (height < band[0])
+    obstacles = world[hit][:, :2]
+    origin = transform[:2, 3]
+    planar = np.linalg.norm(world[..., :2] - origin, axis=-1)
+    columns = np.arange(depth.shape[1])
+    # Per column (one bearing), the nearest band hit: the virtual scan the localiser matches.
+    hit_range = np.where(hit, planar, np.inf)
+    nearest = np.argmin(hit_range, axis=0)
+    has_hit = np.isfinite(hit_range[nearest, columns])
+    scan = world[nearest[has_hit], columns[has_hit]][:, :2]
+    # Free space along each bearing: up to its nearest hit, else to its farthest floor point.
+    floor_range = np.where(floor, planar, -1.0)
+    farthest = np.argmax(floor_range, axis=0)
+    has_floor = floor_range[farthest, columns] > 0.0
+    ends = np.where(
+        has_hit[:, None],
+        world[nearest, columns][:, :2],
+        world[farthest, columns][:, :2],
+    )
+    free_ends = ends[has_hit | has_floor]
+    # Below the camera's lowest ray the floor near the robot is not seen: a ray passing over
+    # a low box there says nothing about the box. Clearing starts at the nearest floor seen.
+    nearest_floor = np.where(floor, planar, np.inf).min(axis=0)
+    free_starts = np.where(np.isfinite(nearest_floor), nearest_floor, np.inf)[has_hit | has_floor]
+    return DepthPoints(
+        origin=(float(origin[0]), float(origin[1])),
+        obstacles=obstacles,
+        free_ends=free_ends,
+        free_starts=free_starts,
+        scan=scan,
+    )

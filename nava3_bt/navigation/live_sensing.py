@@ -1,0 +1,123 @@
+"""Active sensing while the mission runs: a decimated depth frame at a fixed rate updates the
+live obstacle layer and, for the depth-scan localiser, is matched against the prior map.
+
+Capture, projection, layer update and matching run on the compute workers; the tick only
+collects a finished job and submits the next (a TickObserver after every tick). In
+lock-step simulation the runner waits for the compute workers before the sim clock moves,
+so the results are deterministic; on a robot they arrive when they arrive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from nava3_bt.clock import Clock
+from nava3_bt.drivers.camera import Camera
+from nava3_bt.frames import Pose2D
+from nava3_bt.navigation.depth_points import DepthPoints, depth_points
+from nava3_bt.navigation.localisation import (
+    DepthScanLocaliser,
+    LocalisedBase,
+    Match,
+    match_scan,
+)
+from nava3_bt.navigation.obstacle_layer import ObstacleLayer
+from nava3_bt.workers import WorkerCall, WorkerPool
+
+# 5 Hz at a quarter of the colour resolution (160x120 for a D435i at 640x480): enough to
+# see a 0.3 m box 3 m ahead in several columns and to match a scan, at ~1/16 of a full
+# frame's cost. Panoramic scans keep full-resolution frames.
+PERIOD = 0.2  # s
+DECIMATION = 4
+
+
+@dataclass(frozen=True)
+class SensingResult:
+    points: DepthPoints
+    seen_at: np.ndarray  # the layer's new marks (computed off the tick, swapped in on it)
+    match: Match | None
+    estimate: Pose2D  # the pose the frame was placed with
+
+
+class LiveSensing:
+    def __init__(
+        self,
+        *,
+        base: LocalisedBase,
+        camera: Camera,
+        compute: WorkerPool,
+        clock: Clock,
+        layer: ObstacleLayer,
+        period: float = PERIOD,
+        decimation: int = DECIMATION,
+    ) -> None:
+        self.base = base
+        self.camera = camera
+        self.compute = compute
+        self.clock = clock
+        self.layer = layer
+        self.period = period
+        self.decimation = decimation
+        self._call: WorkerCall | None = None
+        self._next = -np.inf
+        self.last: SensingResult | None = None
+        self.frames = 0
+
+    def on_tick(self, tick: int) -> None:
+        if self._call is not None:
+            if not self._call.done():
+                return
+            call, self._call = self._call, None
+            try:
+                result = call.result()
+            except Exception:  # a lost frame: the next one comes a period later
+                result = None
+            if result is not None:
+                self.layer.seen_at = result.seen_at
+                self.layer.updates += 1
+                if result.match is not None:
+                    self.base.localiser.accept(result.match)
+                self.last = result
+                self.frames += 1
+        now = self.clock.now()
+        if now < self._next:
+            return
+        self._next = now + self.period
+        odometry = self.base.odometry()
+        localiser = self.base.localiser
+        estimate = localiser.correction.compose(odometry)
+        correction = localiser.correction
+        self._call = self.compute.submit(
+            "sensing",
+            "depth",
+            f"decimated depth at ({estimate.x:.2f}, {estimate.y:.2f})",
+            self._sense,
+            odometry,
+            estimate,
+            correction,
+            now,
+        )
+
+    def _sense(
+        self, odometry: Pose2D, estimate: Pose2D, correction: Pose2D, now: float
+    ) -> SensingResult:
+        frame = self.camera.capture_depth(self.decimation)
+        points = depth_points(frame, estimate, band=self.layer.settings.band)
+        seen_at = self.layer.updated(points, now)
+        match = None
+        localiser = self.base.localiser
+        if isinstance(localiser, DepthScanLocaliser):
+            match = match_scan(
+                localiser.field, _to_base(points.scan, estimate), odometry, correction,
+                localiser.settings,
+            )  # fmt: skip
+        return SensingResult(points=points, seen_at=seen_at, match=match, estimate=estimate)
+
+
+def _to_base(points: np.ndarray, pose: Pose2D) -> np.ndarray:
+    """Map-frame points back into the base frame of `pose`."""
+    c, s = np.cos(pose.yaw), np.sin(pose.yaw)
+    dx, dy = points[:, 0] - pose.x, points[:, 1] - pose.y
+    return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)

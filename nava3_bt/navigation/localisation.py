@@ -1,0 +1,258 @@
+"""The localisation seam: the `map <- odom` correction the tree, planner and follower use.
+
+    odometry    trust the base's odometry (exact in an ideal simulation)
+    base        the base localises itself (the RealMan chassis reports map poses)
+    depth-scan  a virtual laser scan from depth matched against the prior grid's distance
+                field: a correlative search around the odometry prediction, then a local
+                refinement; accepted only above a quality threshold, applied smoothly
+
+Matching runs on the compute workers (`match_scan` is a pure function); the tick only
+submits scans and blends accepted corrections in. docs/navigation.md has the parameters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from scipy import ndimage
+
+from nava3_bt.drivers.base import Base, BaseHealth
+from nava3_bt.frames import Pose2D, wrap_angle
+from nava3_bt.mapping.grid import FREE, OccupancyGrid
+
+COARSE_POINTS = 60  # scan points used by the wide search; the refinement uses all
+
+
+@dataclass(frozen=True)
+class MatchSettings:
+    search_xy: float = 0.6  # m either side of the prediction
+    search_yaw: float = 12.0  # degrees either side
+    step_xy: float = 0.1  # the wide search's steps; two refinements follow at 1/4 and 1/20
+    step_yaw: float = 2.0
+    sigma: float = 0.08  # m: how close a scan point must lie to a mapped obstacle to count
+    min_points: int = 30  # fewer scan points: too little to match
+    min_quality: float = 0.5  # share of scan points on the map at the best pose
+    max_spread: float = 0.08  # m (std): near-best poses spread wider are not observed
+    ambiguity: float = 0.02  # score below the best that still counts as near-best
+    blend: float = 0.5  # share of an accepted correction applied per update
+    snap_xy: float = 0.25  # m: an accepted correction this large is taken whole (relocalised)
+    snap_yaw: float = 5.0  # degrees
+
+
+@dataclass(frozen=True)
+class Match:
+    correction: Pose2D  # map <- odom that puts the scan on the map
+    quality: float  # share of scan points on mapped obstacles (0..1)
+    spread: float  # m, how far near-best candidates lie from the best: ambiguity
+    accepted: bool
+    points: int
+    jump: tuple[float, float] = (0.0, 0.0)  # m and rad between the prediction and the match
+
+
+class DistanceField:
+    """Distance (m) from each cell to the nearest obstacle surface of the prior map: the
+    occupied cells that border free floor. A depth return lies on a surface, so a scan
+    pushed inside a wall or a cabinet scores as badly as one floating in a room."""
+
+    def __init__(self, grid: OccupancyGrid) -> None:
+        self.frame = grid.frame
+        occupied = grid.data > FREE
+        surface = occupied & ndimage.binary_dilation(grid.data == FREE)
+        metres = ndimage.distance_transform_edt(~surface) * grid.frame.resolution
+        self.metres = metres.astype(np.float32)
+
+    def at(self, xy: np.ndarray) -> np.ndarray:
+        f = self.frame
+        cols = np.floor((xy[..., 0] - f.origin_x) / f.resolution).astype(np.int64)
+        rows = np.floor((xy[..., 1] - f.origin_y) / f.resolution).astype(np.int64)
+        inside = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
+        out = np.full(xy.shape[:-1], 10.0, dtype=np.float32)
+        out[inside] = self.metres[rows[inside], cols[inside]]
+        return out
+
+
+def match_scan(
+    field: DistanceField,
+    scan_base: np.ndarray,
+    odom_pose: Pose2D,
+    correction: Pose2D,
+    settings: MatchSettings,
+) -> Match:
+    """The correction that best puts a base-frame scan (N, 2) on the map, searched around
+    the current one (`correction` composed with the odometry pose is the prediction)."""
+    points = len(scan_base)
+    if points < settings.min_points:
+        return Match(correction, 0.0, math.inf, False, points)
+    predicted = correction.compose(odom_pose)
+
+    def scores(xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray) -> np.ndarray:
+        c, s = np.cos(yaws), np.sin(yaws)
+        px = xs[:, None] + c[:, None] * scan_base[None, :, 0] - s[:, None] * scan_base[None, :, 1]
+        py = ys[:, None] + s[:, None] * scan_base[None, :, 0] + c[:, None] * scan_base[None, :, 1]
+        distance = field.at(np.stack([px, py], axis=-1))
+        return np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
+
+    def grid(centre: Pose2D, half_xy: float, step_xy: float, half_yaw: float, step_yaw: float):
+        offsets = np.arange(-half_xy, half_xy + 1e-9, step_xy)
+        turns = np.radians(np.arange(-half_yaw, half_yaw + 1e-9, step_yaw))
+        gx, gy, gt = np.meshgrid(offsets, offsets, turns, indexing="ij")
+        return centre.x + gx.ravel(), centre.y + gy.ravel(), centre.yaw + gt.ravel()
+
+    # Correlative search, then a finer one around the best: the local refinement.
+    xs, ys, yaws = grid(
+        predicted, settings.search_xy, settings.step_xy, settings.search_yaw, settings.step_yaw
+    )
+    full = scan_base
+    scan_base = full[:: max(1, len(full) // COARSE_POINTS)]  # the wide search needs fewer
+    coarse = scores(xs, ys, yaws)
+    best = int(np.argmax(coarse))
+    # Ambiguity: how the near-best candidates spread. Along a featureless corridor they
+    # line up along it: that direction is not observed and must not be corrected.
+    near = coarse >= coarse[best] - settings.ambiguity
+    offsets = np.stack([xs[near] - xs[best], ys[near] - ys[best]], axis=1)
+    covariance = offsets.T @ offsets / max(1, len(offsets))
+    spreads, axes = np.linalg.eigh(covariance)
+    spread = float(np.sqrt(max(spreads[1], 0.0)))
+    yaw_spread = float(np.sqrt(np.mean(np.square(yaws[near] - yaws[best]))))
+    centre = Pose2D(float(xs[best]), float(ys[best]), float(yaws[best]))
+    scan_base = full
+    quality = float(coarse[best])
+    for fraction in (0.25, 0.05):  # local refinement, twice
+        fx, fy, fyaw = grid(
+            centre,
+            settings.step_xy * fraction * 4,
+            settings.step_xy * fraction,
+            settings.step_yaw * fraction * 4,
+            settings.step_yaw * fraction,
+        )
+        fine = scores(fx, fy, fyaw)
+        k = int(np.argmax(fine))
+        centre = Pose2D(float(fx[k]), float(fy[k]), wrap_angle(float(fyaw[k])))
+        quality = float(fine[k])
+    pose = centre
+    narrow = float(np.sqrt(max(spreads[0], 0.0)))
+    if spread > settings.max_spread and narrow <= settings.max_spread:
+        # Observed across the corridor only: keep the prediction along it.
+        along = axes[:, 1]
+        shift = (pose.x - predicted.x) * along[0] + (pose.y - predicted.y) * along[1]
+        pose = Pose2D(pose.x - shift * along[0], pose.y - shift * along[1], pose.yaw)
+    if yaw_spread > math.radians(settings.search_yaw) / 2:
+        pose = Pose2D(pose.x, pose.y, predicted.yaw)
+    # map <- odom = pose * odom^-1
+    found = pose.compose(_inverse(odom_pose))
+    accepted = quality >= settings.min_quality and narrow <= settings.max_spread
+    jump = (pose.distance_to(predicted), abs(wrap_angle(pose.yaw - predicted.yaw)))
+    return Match(found, quality, spread, accepted, points, jump)
+
+
+def _inverse(pose: Pose2D) -> Pose2D:
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    return Pose2D(-(c * pose.x + s * pose.y), -(-s * pose.x + c * pose.y), wrap_angle(-pose.yaw))
+
+
+class Localiser(Protocol):
+    """Keeps `map <- odom`; `pose(odom)` is the map pose the executive acts on."""
+
+    name: str
+
+    @property
+    def correction(self) -> Pose2D: ...
+
+    @property
+    def quality(self) -> float: ...
+
+    def accept(self, match: Match) -> None: ...
+
+
+class OdometryLocaliser:
+    """Trust the base's pose: odometry, or a base that localises itself (`base`)."""
+
+    def __init__(self, name: str = "odometry") -> None:
+        self.name = name
+        self.correction = Pose2D(0.0, 0.0, 0.0)
+        self.quality = 1.0
+        self.last: Match | None = None
+
+    def accept(self, match: Match) -> None:
+        self.last = match
+
+
+class DepthScanLocaliser:
+    name = "depth-scan"
+
+    def __init__(self, grid: OccupancyGrid, settings: MatchSettings | None = None) -> None:
+        self.settings = settings or MatchSettings()
+        self.field = DistanceField(grid)
+        self.correction = Pose2D(0.0, 0.0, 0.0)
+        self.quality = 0.0
+        self.matches = 0
+        self.accepted = 0
+        self.last: Match | None = None
+
+    def accept(self, match: Match) -> None:
+        """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
+        self.matches += 1
+        self.last = match
+        if not match.accepted:
+            return
+        self.accepted += 1
+        self.quality = match.quality
+        s = self.settings
+        if match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw):
+            # A large, confident error (a drifted start, a slip): relocalise at once; being
+            # half a metre wrong is worse than one jump.
+            self.correction = match.correction
+            return
+        a, b, w = self.correction, match.correction, s.blend
+        self.correction = Pose2D(
+            a.x + w * (b.x - a.x),
+            a.y + w * (b.y - a.y),
+            wrap_angle(a.yaw + w * wrap_angle(b.yaw - a.yaw)),
+        )
+
+
+LOCALISERS = ("odometry", "base", "depth-scan")
+
+
+def make_localiser(name: str, grid: OccupancyGrid) -> OdometryLocaliser | DepthScanLocaliser:
+    if name == "depth-scan":
+        return DepthScanLocaliser(grid)
+    if name in ("odometry", "base"):
+        return OdometryLocaliser(name)
+    raise ValueError(f"unknown localiser {name!r}: use one of {', '.join(LOCALISERS)}")
+
+
+class LocalisedBase(Base):
+    """The base as the executive sees it: commands go to the driver unchanged, the pose is
+    the localiser's map pose (`map <- odom` composed with the driver's odometry)."""
+
+    def __init__(self, base: Base, localiser: OdometryLocaliser | DepthScanLocaliser) -> None:
+        self.base = base
+        self.localiser = localiser
+        self.name = getattr(base, "name", "base")
+
+    def odometry(self) -> Pose2D:
+        return self.base.pose()
+
+    def pose(self) -> Pose2D:
+        return self.localiser.correction.compose(self.base.pose())
+
+    def set_velocity(self, linear: float, angular: float, lateral: float = 0.0) -> None:
+        self.base.set_velocity(linear, angular, lateral)
+
+    def stop(self) -> None:
+        self.base.stop()
+
+    def health(self) -> BaseHealth:
+        return self.base.health()
+
+    def close(self) -> None:
+        self.base.close()
+
+    def __getattr__(self, name: str):
+        # Whatever else the driver offers (its diagnostics, the commands it sent) stays
+        # reachable through the wrapper; only the pose is the localiser's.
+        return getattr(self.base, name)

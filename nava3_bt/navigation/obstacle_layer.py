@@ -1,0 +1,118 @@
+"""The live obstacle layer: a rolling grid around the robot, marked from depth and cleared
+by ray tracing through free space (Nav2's obstacle layer), with marks that decay so a
+person who walked away stops blocking. The planner plans on the prior map plus this layer;
+the path follower checks the path ahead against it every tick."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
+from nava3_bt.navigation.depth_points import DepthPoints
+
+PRIOR_MARGIN = 0.15  # m around mapped obstacles where a mark is the map's own obstacle
+
+
+@dataclass(frozen=True)
+class LayerSettings:
+    size: float = 10.0  # m, side of the rolling window around the robot
+    resolution: float = 0.05  # m per cell (the prior map's)
+    decay: float = 8.0  # s a mark lasts without being seen again
+    band: tuple[float, float] = (0.08, 1.4)  # heights that block: above the floor's noise
+    # m: a camera sees an obstacle's near face only; what lies behind it is planned around
+    # as if the obstacle were this much deeper (passing it, its side is out of view).
+    unseen_depth: float = 0.25
+
+
+class ObstacleLayer:
+    """Marks in map coordinates on a fixed lattice aligned with the prior grid's cells."""
+
+    def __init__(self, prior: OccupancyGrid, settings: LayerSettings | None = None) -> None:
+        self.prior = prior
+        self.settings = settings or LayerSettings()
+        self.frame = prior.frame
+        # Last time each cell of the prior's lattice was seen occupied (-inf: never).
+        self.seen_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
+        self.updates = 0
+        # Marks this close to a mapped obstacle are that obstacle seen through a pose error:
+        # the prior map has it already, and counting it twice would narrow every door.
+        grow = max(1, round(PRIOR_MARGIN / self.frame.resolution))
+        self.near_prior = ndimage.binary_dilation(prior.data == OCCUPIED, iterations=grow)
+
+    def update(self, points: DepthPoints, now: float) -> None:
+        self.seen_at = self.updated(points, now)
+        self.updates += 1
+
+    def updated(self, points: DepthPoints, now: float) -> np.ndarray:
+        """The marks after one frame, as a new array (so a worker can compute it while the
+        tick keeps reading the old one): clear along every bearing up to where free space
+        ends, then mark the hits."""
+        seen_at = self.seen_at.copy()
+        f = self.frame
+        half = self.settings.size / 2.0
+        ox, oy = points.origin
+        if points.free_ends.size:
+            ends = points.free_ends
+            lengths = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
+            steps = np.arange(0.0, half, f.resolution)
+            # Sample each ray up to one cell short of its end (the end may be the obstacle).
+            fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
+            inside = (steps[None, :] < (lengths[:, None] - f.resolution)) & (
+                steps[None, :] >= points.free_starts[:, None]
+            )
+            xs = ox + (ends[:, 0:1] - ox) * fractions
+            ys = oy + (ends[:, 1:2] - oy) * fractions
+            self._set(seen_at, xs[inside], ys[inside], -np.inf)
+        if points.obstacles.size:
+            near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
+            marks = points.obstacles[near]
+            self._set(seen_at, marks[:, 0], marks[:, 1], now)
+        return seen_at
+
+    def _set(self, seen_at: np.ndarray, xs: np.ndarray, ys: np.ndarray, value: float) -> None:
+        f = self.frame
+        cols = np.floor((xs - f.origin_x) / f.resolution).astype(np.int64)
+        rows = np.floor((ys - f.origin_y) / f.resolution).astype(np.int64)
+        ok = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
+        seen_at[rows[ok], cols[ok]] = value
+
+    def marked(self, now: float) -> np.ndarray:
+        """Cells seen occupied within the decay time, away from what the map already has."""
+        return ((now - self.seen_at) <= self.settings.decay) & ~self.near_prior
+
+    def fused(self, now: float) -> OccupancyGrid:
+        """The prior map with the live marks drawn in: what the planner plans on."""
+        data = self.prior.data.copy()
+        grow = round(self.settings.unseen_depth / self.frame.resolution)
+        marked = self.marked(now)
+        if grow > 0 and marked.any():
+            marked = ndimage.binary_dilation(marked, iterations=grow)
+        data[marked] = OCCUPIED
+        return OccupancyGrid(data=data, frame=self.frame)
+
+    def blocked_near(self, x: float, y: float, radius: float, now: float) -> bool:
+        """Whether a live mark lies within `radius` of (x, y) (a footprint check)."""
+        f = self.frame
+        reach = math.ceil(radius / f.resolution)
+        col = int((x - f.origin_x) / f.resolution)
+        row = int((y - f.origin_y) / f.resolution)
+        r0, r1 = max(0, row - reach), min(f.height, row + reach + 1)
+        c0, c1 = max(0, col - reach), min(f.width, col + reach + 1)
+        if r0 >= r1 or c0 >= c1:
+            return False
+        window = ((now - self.seen_at[r0:r1, c0:c1]) <= self.settings.decay) & ~self.near_prior[
+            r0:r1, c0:c1
+        ]
+        if not window.any():
+            return False
+        rr, cc = np.nonzero(window)
+        cx = f.origin_x + (cc + c0 + 0.5) * f.resolution
+        cy = f.origin_y + (rr + r0 + 0.5) * f.resolution
+        return bool((np.hypot(cx - x, cy - y) <= radius).any())
+
+    def summary(self, now: float) -> dict[str, int]:
+        return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}

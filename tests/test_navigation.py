@@ -1,0 +1,237 @@
+"""Localisation against the map and the live obstacle layer, tested where they would fail:
+an unmapped box on the planned path, a person crossing, a drifted start, a featureless
+corridor, and the real CAN driver avoiding an unmapped box in real time."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import py_trees
+import pytest
+from shapely.geometry import Point
+
+from nava3_bt.cli import main
+from nava3_bt.frames import Pose2D
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
+from nava3_bt.navigation.depth_points import depth_points
+from nava3_bt.navigation.drive import PathDrive
+from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
+from nava3_bt.navigation.live_sensing import LiveSensing, _to_base
+from nava3_bt.navigation.localisation import (
+    DepthScanLocaliser,
+    LocalisedBase,
+    OdometryLocaliser,
+    match_scan,
+)
+from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
+from nava3_bt.sim_stubs.conditions import PeopleCondition, Span, load_conditions
+from nava3_bt.sim_stubs.people import Crowd, Person
+from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator
+from nava3_bt.sim_stubs.world import Box, Solid
+from nava3_bt.sim_stubs.world_file import load_world_file
+from nava3_bt.sim_stubs.world_map import build_map
+from nava3_bt.workers import WorkerPool
+
+Status = py_trees.common.Status
+
+HALL = """\
+name: hall
+areas:
+  - id: hall
+    label: Hall
+    polygon: {min: [0.0, 0.0], max: [10.0, 4.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
+  - {id: east, from: [10.0, 0.0], to: [10.0, 4.0]}
+  - {id: north, from: [10.0, 4.0], to: [0.0, 4.0]}
+  - {id: west, from: [0.0, 4.0], to: [0.0, 0.0]}
+furniture:
+  - {id: cabinet, category: cabinet, pose: [5.0, 3.6, 0], size: [1.2, 0.5, 1.0], color: brown}
+  - {id: shelf, category: shelf, pose: [8.0, 0.4, 0], size: [1.0, 0.5, 1.5], color: wood}
+  - {id: sofa, category: sofa, pose: [2.0, 3.5, 0], size: [1.6, 0.8, 0.8], color: blue}
+"""
+
+CORRIDOR = """\
+name: corridor
+areas:
+  - id: corridor
+    label: Corridor
+    polygon: {min: [0.0, 0.0], max: [24.0, 2.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [24.0, 0.0]}
+  - {id: east, from: [24.0, 0.0], to: [24.0, 2.0]}
+  - {id: north, from: [24.0, 2.0], to: [0.0, 2.0]}
+  - {id: west, from: [0.0, 2.0], to: [0.0, 0.0]}
+"""
+
+
+@pytest.fixture
+def hall(write_world):
+    return load_world_file(write_world(HALL))
+
+
+class Rig:
+    """A lock-step simulator, the executive's navigation pieces, and a step loop."""
+
+    def __init__(self, world, truth_world=None, start=None, crowd=None):
+        start = start or Pose2D(1.0, 2.0, 0.0)
+        self.map = build_map(world)
+        self.sim = Simulator(
+            truth_world or world, start=start, robot=RobotSpec(radius=0.3), crowd=crowd
+        )
+        self.compute = WorkerPool(name="compute")
+        self.base = LocalisedBase(self.sim.base, OdometryLocaliser())
+        self.layer = ObstacleLayer(self.map.grid, LayerSettings(band=(0.08, 1.2)))
+        self.sensing = LiveSensing(
+            base=self.base, camera=self.sim.camera, compute=self.compute,
+            clock=self.sim.clock, layer=self.layer,
+        )  # fmt: skip
+        self.drive = PathDrive(
+            base=self.base,
+            planner=GridPlanner(self.map.grid, PlannerSettings(robot_radius=0.3)),
+            compute=self.compute,
+            clock=self.sim.clock,
+            max_replans=3,
+            layer=self.layer,
+            robot_radius=0.3,
+        )
+        self.messages: list[str] = []
+
+    def go(self, goal: tuple[float, float], seconds: float, watch=None) -> Status:
+        self.drive.start(goal)
+        status = Status.RUNNING
+        for _ in range(int(seconds / 0.05)):
+            outcome = self.drive.poll()  # the tick
+            self.messages.append(outcome.reason)
+            self.compute.end_tick()  # as the runner does after every tick
+            self.sensing.on_tick(0)
+            if watch is not None:
+                watch()
+            self.compute.wait_idle()
+            status = outcome.status
+            if status != Status.RUNNING:
+                break
+            self.sim.step(0.05)
+        self.compute.shutdown()
+        return status
+
+
+def _with_box(world, x: float, y: float, side: float = 0.5):
+    box = Solid(
+        id="unmapped/box1",
+        category="cardboard box",
+        kind="furniture",
+        box=Box(x, y, 0.0, 0.0, (side, side, 0.6)),
+        color=(0.62, 0.46, 0.30),
+    )
+    return dataclasses.replace(world, solids=(*world.solids, box)), box
+
+
+def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_around(hall) -> None:
+    truth, box = _with_box(hall, 5.0, 2.0)
+    rig = Rig(hall, truth)
+    footprint = box.footprint()
+    gaps = []
+
+    def watch() -> None:
+        pose = rig.sim.base.true_pose()
+        gaps.append(footprint.distance(Point(pose.x, pose.y)) - 0.3)
+
+    status = rig.go((9.0, 2.0), 90.0, watch)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    stopped = [g for g, m in zip(gaps, rig.messages, strict=True) if m.startswith("obstacle ahead")]
+    assert stopped, "it never stopped for the box"
+    assert min(stopped) >= 0.2  # it stopped at least 0.2 m before the box...
+    assert min(gaps) > 0.05  # ...and passed it without touching
+    assert any("planning around it" in m for m in rig.messages)
+
+
+def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
+    crowd = Crowd(
+        planner_grid=build_map(hall).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(0.0, 0.0)),
+        rng=np.random.default_rng(0),
+    )
+    # One person walks across the robot's way, from the south wall to the north one.
+    person = Person(x=4.0, y=0.6, radius=0.225, height=1.7, speed=0.6, path=[(4.0, 3.3)])
+    person.pause_left = 0.0
+    crowd.people.append(person)
+    crowd._new_leg = lambda p: setattr(p, "pause_left", 1e9)  # then stays at the wall
+    rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)
+    status = rig.go((8.0, 2.0), 90.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert "obstacle ahead, waiting" in rig.messages
+    assert rig.sim.base.true_pose().x > 7.5
+
+
+def _matched(world, true: Pose2D, believed: Pose2D):
+    world_map = build_map(world)
+    sim = Simulator(world, start=true, robot=RobotSpec(radius=0.3))
+    points = depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2))
+    localiser = DepthScanLocaliser(world_map.grid)
+    scan = _to_base(points.scan, true)
+    match = match_scan(localiser.field, scan, believed, localiser.correction, localiser.settings)
+    localiser.accept(match)
+    return localiser, match
+
+
+def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
+    true = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa and the cabinet
+    believed = Pose2D(true.x + 0.4, true.y - 0.3, true.yaw + math.radians(10))  # 0.5 m, 10 deg
+    localiser, match = _matched(hall, true, believed)
+    assert match.accepted, match
+    estimate = localiser.correction.compose(believed)
+    assert estimate.distance_to(true) < 0.1
+    assert abs(math.degrees(estimate.yaw - true.yaw)) < 2.0
+
+
+def test_a_featureless_corridor_does_not_make_the_estimate_jump(write_world) -> None:
+    world = load_world_file(write_world(CORRIDOR))
+    true = Pose2D(12.0, 1.0, 0.0)  # looking down 12 m of identical walls
+    believed = Pose2D(12.4, 1.15, 0.0)  # 0.4 m too far along, 0.15 m off the centre line
+    localiser, _ = _matched(world, true, believed)
+    estimate = localiser.correction.compose(believed)
+    assert abs(estimate.x - believed.x) < 0.05  # along the corridor: not observed, not moved
+    assert abs(estimate.y - true.y) < abs(believed.y - true.y)  # across it: corrected
+
+
+def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None:
+    profile = tmp_path / "robot.yaml"
+    source = Path(__file__).resolve().parents[1] / "drivers/robots/realman-can.yaml"
+    profile.write_text(
+        source.read_text() + "navigation: {localiser: depth-scan, sensing_period: 9}\n"
+    )
+    assert main(["robots", str(profile)]) == 2
+    err = capsys.readouterr().err
+    assert f"{profile}:" in err and "navigation.sensing_period: must be between" in err
+    profile.write_text(source.read_text() + "navigation: {localiser: gps}\n")
+    assert main(["run", "--robot", str(profile), "--instruction", "coffee"]) == 2
+    assert "navigation.localiser: expected one of odometry, base, depth-scan" in (
+        capsys.readouterr().err
+    )
+
+
+def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: Path) -> None:
+    conditions = tmp_path / "boxes.yaml"
+    conditions.write_text(
+        "name: boxes\nstale_map:\n  obstacles: [2, 2]\n  kinds: [box]\n  obstacle_size: [0.5, 0.5]\n"
+    )
+    mission = SimMission(
+        SimMissionConfig(
+            world="office",
+            instruction="I want a cup of coffee",
+            start=Pose2D(8.7, 5.6, 0.0),
+            goal="coffee_machine",
+            robot="realman-can",
+            conditions=load_conditions(str(conditions)),
+        )
+    )
+    assert mission.peer_robot is not None and len(mission.stale.unmapped) == 2
+    report = mission.run()
+    assert report.contacts == 0
+    assert report.success, report.failure_reason
