@@ -134,15 +134,15 @@ def _accuracy(data: str) -> dict[tuple[str, str], tuple[float, float]]:
 def test_in_distribution_regression_set() -> None:
     """demand_dev.jsonl is in the knowledge file's own phrasing: a regression check only."""
     accuracy = _accuracy("demand_dev.jsonl")
-    assert accuracy[("ai2thor", "reasoner")] >= 0.85
+    assert accuracy[("ai2thor", "reasoner")] >= 0.9
 
 
 @pytest.mark.parametrize(
     ("data", "floors"),
     [
-        # Measured 0.715 / 0.892 (dev) and 0.669 / 0.811 (frozen test); floors a little below.
-        ("demand_ood_dev.jsonl", {"ai2thor": 0.68, "office": 0.85}),
-        ("demand_ood_test.jsonl", {"ai2thor": 0.63, "office": 0.77}),
+        # Measured 0.797 / 0.905 (dev) and 0.720 / 0.824 (frozen test); floors a little below.
+        ("demand_ood_dev.jsonl", {"ai2thor": 0.76, "office": 0.87}),
+        ("demand_ood_test.jsonl", {"ai2thor": 0.69, "office": 0.79}),
     ],
 )
 def test_out_of_distribution_sets_beat_the_naive_baseline(data: str, floors: dict) -> None:

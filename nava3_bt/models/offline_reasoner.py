@@ -45,9 +45,10 @@ LEXICAL_WEIGHT = 0.1  # lexical score units (about 0-10) relative to cosine simi
 LABEL_SIMILARITY_WEIGHT = 0.5  # embedding similarity of object and region label, as a weak prior
 MIN_SIMILARITY = 0.3  # below this, with no word in common, nothing known serves the request
 # Role-aware scoring (tuned on tests/data/demand_ood_dev.jsonl, never on its test half).
-HELD_PENALTY = 0.35  # a named object the user already has is rarely the one they need
+HELD_PENALTY = 0.6  # a named object the user already has is rarely the one they need
 NEGATED_PENALTY = 1.0  # "not the butter knife"
 SERVED_WEIGHT_NOT_HELD = 0.5  # "fry an egg": the rest of the sentence still counts, less
+DESCRIPTION_WEIGHT = 1.0  # the description sentence, beside the best single name or need
 VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
 BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
 TEMPERATURE = 0.08  # softmax temperature: the lowest log-loss on the dev half (calibrated)
@@ -109,6 +110,16 @@ class Candidate:
         needs = self.entry.needs if self.entry else ()
         return tuple(dict.fromkeys([self.words, *names, *needs]))
 
+    @property
+    def description(self) -> str:
+        """One sentence of what it is for and where it is: scored whole, as a reasoning step."""
+        if self.entry is None:
+            return f"a {self.words}"
+        uses = "; ".join(self.entry.needs[:6])
+        rooms = ", ".join(self.entry.rooms[:3])
+        text = f"a {self.words}, for when you {uses}" if uses else f"a {self.words}"
+        return f"{text}; found in the {rooms}" if rooms else text
+
 
 def split_name(name: str) -> str:
     """ "CoffeeMachine" / "coffee_machine" -> "coffee machine"."""
@@ -160,6 +171,7 @@ class OfflineReasoner(ReasoningModel):
             self.candidates = [Candidate(e.name, e.name, e) for e in self.knowledge]
         self._text_matrix: np.ndarray | None = None  # every candidate text, embedded once
         self._text_owner = np.zeros(0, dtype=int)
+        self._description_matrix: np.ndarray | None = None
 
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
@@ -247,6 +259,8 @@ class OfflineReasoner(ReasoningModel):
         else:
             semantic = self._semantic(roles.positive)
             parts["similarity"] = semantic
+            if DESCRIPTION_WEIGHT:
+                parts["description"] = DESCRIPTION_WEIGHT * self._described(roles.positive)
             parts["lexical"] = LEXICAL_WEIGHT * lexical
         base = sum(parts.values())
         unknown = (
@@ -273,7 +287,9 @@ class OfflineReasoner(ReasoningModel):
                 masked = mask_phrase(masked, phrase)
             if self.embedder is not None and masked != roles.positive:
                 masked_tokens = set(content_tokens(masked))
-                others = self._semantic(masked) + LEXICAL_WEIGHT * np.array(
+                others = (
+                    self._semantic(masked) + DESCRIPTION_WEIGHT * self._described(masked)
+                ) + LEXICAL_WEIGHT * np.array(
                     [self._lexical(c, masked_tokens, verbs) for c in self.candidates]
                 )
                 mentioned = [i for i, _ in mentions]
@@ -339,6 +355,15 @@ class OfflineReasoner(ReasoningModel):
         if not known and not placement_priors().get(candidate.words):
             return True
         return any(self._room_prior(candidate, r.label) > 0.0 for r in regions)
+
+    def _described(self, text: str) -> np.ndarray:
+        """Similarity of the instruction to each candidate's description."""
+        assert self.embedder is not None
+        if self._description_matrix is None:
+            self._description_matrix = self.embedder.encode(
+                [c.description for c in self.candidates]
+            )
+        return self._description_matrix @ self.embedder.encode([text])[0]
 
     def _semantic(self, object_text: str) -> np.ndarray:
         assert self.embedder is not None
