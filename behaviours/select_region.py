@@ -6,6 +6,10 @@ from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.models.candidates import candidate_goal, candidate_index, candidate_names
 from nava3_bt.models.interfaces import RegionOption
 
+# An alternative candidate is looked for in its most likely regions only: the first target
+# had the whole building; a mission cannot search every region once per candidate.
+ALTERNATIVE_REGIONS = 3
+
 
 class SelectRegion(MissionLeaf):
     """Stay in the current region while it has waypoints left and no switch was decided;
@@ -51,7 +55,10 @@ class SelectRegion(MissionLeaf):
         visited = list(self.bb.regions_visited)
         searched = visited[self.bb.candidate_start :]
         goal = self.bb.goal
-        for label in goal.ranked_regions:
+        ranked = goal.ranked_regions
+        if candidate_index(goal) > 0:
+            ranked = ranked[:ALTERNATIVE_REGIONS]
+        for label in ranked:
             region = self.context.region(label)
             if region is None or label in searched or self._covered(region, searched):
                 continue

@@ -68,6 +68,19 @@ def test_when_a_candidates_regions_are_exhausted_the_next_candidate_is_searched(
     assert state.search_exhausted
 
 
+def test_alternatives_are_searched_in_their_three_likeliest_regions_only(state) -> None:
+    regions = [RegionOption(f"R{k}", "room", ()) for k in range(5)]
+    ctx = make_context(settings=MissionSettings(waypoints_per_region=1), regions=regions)
+    state.goal = GoalInference(
+        "egg", "egg", tuple(r.label for r in regions), "", candidates=(("egg", 0.5), ("pan", 0.2))
+    )
+    seen = []
+    while run(SelectRegion(name=f"Select{len(seen)}", context=ctx), ctx) == Status.SUCCESS:
+        seen.append((state.goal.target_object, state.region.label))
+        state.switch_region = True
+    assert seen == [("egg", f"R{k}") for k in range(5)] + [("pan", f"R{k}") for k in range(3)]
+
+
 def test_a_goal_without_alternatives_fails_as_before(state) -> None:
     ctx = make_context(settings=MissionSettings(waypoints_per_region=1))
     state.goal = GoalInference("cup", "cup", ("West",), "scripted")

@@ -65,10 +65,17 @@ def test_an_object_not_in_the_world_fails_after_every_region_is_searched() -> No
     )
     report = mission.run()
     assert not report.success and report.outcome == "failure"
-    assert report.target_object == "bathtub"
+    # Every room for the first candidate, then each alternative in its 3 likeliest rooms.
+    names = report.candidates
+    assert names[0] == "bathtub" and report.target_object == names[-1] and len(names) > 1
     rooms = {a.label for a in mission.world.areas}
     assert set(report.regions_visited) == rooms
-    assert report.failure_reason == f"target not found after exploring {len(rooms)} regions"
+    searched = len(rooms) + 3 * (len(names) - 1)
+    assert len(report.regions_visited) == searched
+    assert report.failure_reason == (
+        f"target not found after exploring {searched} regions for"
+        f" {len(names)} candidates ({', '.join(names)})"
+    )
     assert mission.sim.base.command == (0.0, 0.0, 0.0) and mission.sim.base.velocity == (
         0.0,
         0.0,
