@@ -18,6 +18,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from nava3_bt.frames import Pose2D
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
+from nava3_bt.panorama import scan_views
 from nava3_bt.ros2 import mission_topics as mt
 from nava3_bt.ros2.bag import BagRecorder
 
@@ -71,7 +72,9 @@ def test_the_coffee_mission_through_ros2_succeeds_and_its_bag_reads_back(tmp_pat
             assert connection.msgcount == sum(s.topic == topic for s in sent)
             assert connection.msgdef.format.name == "MSG"  # MCAP schema encoding ros2msg
         assert topics[mt.ODOM].msgcount == report.ticks
-        assert topics[mt.VIEW].msgcount >= MissionSettings().views_per_scan  # a whole scan
+        # A whole scan: as many views as the camera's field of view needs.
+        views = scan_views(MissionSettings(), mission.sim.camera.intrinsics)
+        assert topics[mt.VIEW].msgcount >= views
         store = _types_from_bag(bag.connections)
         odometry = next(s for s in sent if s.topic == mt.ODOM)
         view = next(s for s in sent if s.topic == mt.VIEW)
