@@ -71,7 +71,7 @@ class NavigationProfile:
     localiser: str = "depth-scan"  # odometry | base | depth-scan
     live_sensing: bool = True  # stream decimated depth into the obstacle layer while driving
     sensing_period: float = 0.2  # s between streamed frames
-    layer_decay: float = 8.0  # s a mark lasts unseen
+    layer_decay: float = 12.0  # s a mark lasts unseen
 
 
 @dataclass(frozen=True)
@@ -191,7 +191,7 @@ def _navigation(value: Any, path: str) -> NavigationProfile:
         localiser=section.get("localiser", choice(LOCALISERS), "depth-scan"),
         live_sensing=section.get("live_sensing", flag, True),
         sensing_period=section.get("sensing_period", _within(0.05, 2.0), 0.2),
-        layer_decay=section.get("layer_decay", _within(0.5, 120.0), 8.0),
+        layer_decay=section.get("layer_decay", _within(0.5, 120.0), 12.0),
     )
     section.done()
     return navigation

@@ -28,7 +28,7 @@ def depth_points(
     pose: Pose2D,
     *,
     band: tuple[float, float],
-    max_range: float = 4.0,
+    max_range: float = 6.0,
 ) -> DepthPoints:
     """`pose`: the base's pose estimate at capture; `band`: heights (m) that block the robot."""
     depth = frame.depth

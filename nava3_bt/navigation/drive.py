@@ -26,6 +26,7 @@ WAIT_SECONDS = 3.0  # something on the path (a person crossing): wait, then plan
 STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
 DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
 CHECK_STEP = 0.05  # m between footprint checks along the path ahead
+RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
 
 
 @dataclass
@@ -83,8 +84,15 @@ class PathDrive:
         """On the prior map, or the prior map with the live layer's marks (worker thread)."""
         if self.layer is None:
             return self.planner.plan(start, goal)
-        fused = GridPlanner(self.layer.fused(now), self.planner.settings)
-        return fused.plan(start, goal)
+        # Around everything the layer remembers; failing that, around what it saw in the
+        # last moment (a person who walked by leaves marks until they decay); failing that,
+        # on the map alone: the path ahead is still checked every tick.
+        for memory in (None, RECENT_SECONDS):
+            grid = self.layer.fused(now, within=memory)
+            path = GridPlanner(grid, self.planner.settings).plan(start, goal)
+            if path:
+                return path
+        return self.planner.plan(start, goal)
 
     def poll(self) -> DriveOutcome:
         if self._plan_call is not None:

@@ -13,7 +13,7 @@ submits scans and blends accepted corrections in. docs/navigation.md has the par
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
@@ -29,7 +29,7 @@ COARSE_POINTS = 60  # scan points used by the wide search; the refinement uses a
 @dataclass(frozen=True)
 class MatchSettings:
     search_xy: float = 0.6  # m either side of the prediction
-    search_yaw: float = 12.0  # degrees either side
+    search_yaw: float = 20.0  # degrees either side
     step_xy: float = 0.1  # the wide search's steps; two refinements follow at 1/4 and 1/20
     step_yaw: float = 2.0
     sigma: float = 0.08  # m: how close a scan point must lie to a mapped obstacle to count
@@ -38,8 +38,13 @@ class MatchSettings:
     max_spread: float = 0.08  # m (std): near-best poses spread wider are not observed
     ambiguity: float = 0.02  # score below the best that still counts as near-best
     blend: float = 0.5  # share of an accepted correction applied per update
-    snap_xy: float = 0.25  # m: an accepted correction this large is taken whole (relocalised)
+    max_step_xy: float = 0.05  # m an accepted correction may move the estimate per update
+    max_step_yaw: float = 1.5  # degrees
+    snap_xy: float = 0.25  # m: a larger correction that repeats is taken whole (relocalised)
     snap_yaw: float = 5.0  # degrees
+    snap_agreement: int = 3  # consecutive matches that agree before a large correction
+    prior_xy: float = 0.4  # m: odometry's own uncertainty, a prior on the search
+    prior_yaw: float = 10.0  # degrees
 
 
 @dataclass(frozen=True)
@@ -50,6 +55,12 @@ class Match:
     accepted: bool
     points: int
     jump: tuple[float, float] = (0.0, 0.0)  # m and rad between the prediction and the match
+    odometry: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))  # at the scan
+
+    @property
+    def pose(self) -> Pose2D:
+        """The map pose the match puts the robot at when the scan was taken."""
+        return self.correction.compose(self.odometry)
 
 
 class DistanceField:
@@ -88,12 +99,20 @@ def match_scan(
         return Match(correction, 0.0, math.inf, False, points)
     predicted = correction.compose(odom_pose)
 
-    def scores(xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray) -> np.ndarray:
+    def scores(xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(fit, fit weighted by the motion prior) per candidate."""
         c, s = np.cos(yaws), np.sin(yaws)
         px = xs[:, None] + c[:, None] * scan_base[None, :, 0] - s[:, None] * scan_base[None, :, 1]
         py = ys[:, None] + s[:, None] * scan_base[None, :, 0] + c[:, None] * scan_base[None, :, 1]
         distance = field.at(np.stack([px, py], axis=-1))
-        return np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
+        fit = np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
+        # The motion prior: odometry is roughly right, so a far candidate needs a better fit
+        # (repeated structure one door further is the commonest wrong match).
+        offset = np.hypot(xs - predicted.x, ys - predicted.y) / settings.prior_xy
+        turn = (
+            np.degrees(np.abs(np.angle(np.exp(1j * (yaws - predicted.yaw))))) / settings.prior_yaw
+        )
+        return fit, fit * np.exp(-0.5 * (offset**2 + turn**2))
 
     def grid(centre: Pose2D, half_xy: float, step_xy: float, half_yaw: float, step_yaw: float):
         offsets = np.arange(-half_xy, half_xy + 1e-9, step_xy)
@@ -107,7 +126,7 @@ def match_scan(
     )
     full = scan_base
     scan_base = full[:: max(1, len(full) // COARSE_POINTS)]  # the wide search needs fewer
-    coarse = scores(xs, ys, yaws)
+    _, coarse = scores(xs, ys, yaws)
     best = int(np.argmax(coarse))
     # Ambiguity: how the near-best candidates spread. Along a featureless corridor they
     # line up along it: that direction is not observed and must not be corrected.
@@ -119,7 +138,6 @@ def match_scan(
     yaw_spread = float(np.sqrt(np.mean(np.square(yaws[near] - yaws[best]))))
     centre = Pose2D(float(xs[best]), float(ys[best]), float(yaws[best]))
     scan_base = full
-    quality = float(coarse[best])
     for fraction in (0.25, 0.05):  # local refinement, twice
         fx, fy, fyaw = grid(
             centre,
@@ -128,10 +146,10 @@ def match_scan(
             settings.step_yaw * fraction * 4,
             settings.step_yaw * fraction,
         )
-        fine = scores(fx, fy, fyaw)
-        k = int(np.argmax(fine))
+        fit, weighted = scores(fx, fy, fyaw)
+        k = int(np.argmax(weighted))
         centre = Pose2D(float(fx[k]), float(fy[k]), wrap_angle(float(fyaw[k])))
-        quality = float(fine[k])
+        quality = float(fit[k])  # how well the scan lies on the map, prior aside
     pose = centre
     narrow = float(np.sqrt(max(spreads[0], 0.0)))
     if spread > settings.max_spread and narrow <= settings.max_spread:
@@ -145,7 +163,7 @@ def match_scan(
     found = pose.compose(_inverse(odom_pose))
     accepted = quality >= settings.min_quality and narrow <= settings.max_spread
     jump = (pose.distance_to(predicted), abs(wrap_angle(pose.yaw - predicted.yaw)))
-    return Match(found, quality, spread, accepted, points, jump)
+    return Match(found, quality, spread, accepted, points, jump, odom_pose)
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -191,6 +209,8 @@ class DepthScanLocaliser:
         self.matches = 0
         self.accepted = 0
         self.last: Match | None = None
+        self._pending: Pose2D | None = None  # a large correction waiting for agreement
+        self._agreeing = 0
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
@@ -202,16 +222,32 @@ class DepthScanLocaliser:
         self.quality = match.quality
         s = self.settings
         if match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw):
-            # A large, confident error (a drifted start, a slip): relocalise at once; being
-            # half a metre wrong is worse than one jump.
-            self.correction = match.correction
+            # A large error (a drifted start, a slip): relocalise at once, but only once
+            # several matches agree on it; one wrong match must not throw the robot.
+            pose = match.pose
+            agrees = self._pending is not None and (
+                self._pending.distance_to(pose) < 0.15
+                and abs(wrap_angle(self._pending.yaw - pose.yaw)) < math.radians(3)
+            )
+            self._agreeing = self._agreeing + 1 if agrees else 1
+            self._pending = pose
+            if self._agreeing >= s.snap_agreement:
+                self.correction, self._pending, self._agreeing = match.correction, None, 0
             return
-        a, b, w = self.correction, match.correction, s.blend
-        self.correction = Pose2D(
-            a.x + w * (b.x - a.x),
-            a.y + w * (b.y - a.y),
-            wrap_angle(a.yaw + w * wrap_angle(b.yaw - a.yaw)),
-        )
+        self._pending, self._agreeing = None, 0
+        # Blend in the robot's own frame (where it is, not about the odometry origin, where
+        # a degree is a metre at 60 m), with a cap per update: no jumps mid-path.
+        here = self.correction.compose(match.odometry)
+        there = match.pose
+        w = s.blend
+        dx, dy = w * (there.x - here.x), w * (there.y - here.y)
+        step = math.hypot(dx, dy)
+        if step > s.max_step_xy:
+            dx, dy = dx * s.max_step_xy / step, dy * s.max_step_xy / step
+        cap = math.radians(s.max_step_yaw)
+        turn = max(-cap, min(cap, w * wrap_angle(there.yaw - here.yaw)))
+        moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
+        self.correction = moved.compose(_inverse(match.odometry))
 
 
 LOCALISERS = ("odometry", "base", "depth-scan")

@@ -14,18 +14,18 @@ from scipy import ndimage
 from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
-PRIOR_MARGIN = 0.15  # m around mapped obstacles where a mark is the map's own obstacle
+PRIOR_MARGIN = 0.1  # m around mapped obstacles where a mark is the map's own obstacle
 
 
 @dataclass(frozen=True)
 class LayerSettings:
     size: float = 10.0  # m, side of the rolling window around the robot
     resolution: float = 0.05  # m per cell (the prior map's)
-    decay: float = 8.0  # s a mark lasts without being seen again
+    decay: float = 12.0  # s a mark lasts without being seen again
     band: tuple[float, float] = (0.08, 1.4)  # heights that block: above the floor's noise
     # m: a camera sees an obstacle's near face only; what lies behind it is planned around
     # as if the obstacle were this much deeper (passing it, its side is out of view).
-    unseen_depth: float = 0.25
+    unseen_depth: float = 0.3
 
 
 class ObstacleLayer:
@@ -80,15 +80,17 @@ class ObstacleLayer:
         ok = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
         seen_at[rows[ok], cols[ok]] = value
 
-    def marked(self, now: float) -> np.ndarray:
-        """Cells seen occupied within the decay time, away from what the map already has."""
-        return ((now - self.seen_at) <= self.settings.decay) & ~self.near_prior
+    def marked(self, now: float, within: float | None = None) -> np.ndarray:
+        """Cells seen occupied within the decay time (or `within` s), away from what the map
+        already has."""
+        memory = self.settings.decay if within is None else within
+        return ((now - self.seen_at) <= memory) & ~self.near_prior
 
-    def fused(self, now: float) -> OccupancyGrid:
+    def fused(self, now: float, within: float | None = None) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution)
-        marked = self.marked(now)
+        marked = self.marked(now, within)
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
