@@ -93,6 +93,18 @@ def show(recording: Recording, index: int, out=None) -> None:
     print("\n".join(tree_lines(recording, state)), file=out)
     print("\n".join(blackboard_lines(state)), file=out)
     truth = next((t["truth"] for t in reversed(recording.ticks[: index + 1]) if "truth" in t), None)
+    navigation = next(
+        (t["navigation"] for t in reversed(recording.ticks[: index + 1]) if "navigation" in t), None
+    )
+    if navigation is not None:
+        x, y, yaw = navigation["correction"]
+        print(
+            f"navigation: {navigation['localiser']} quality {navigation['quality']:.2f},"
+            f" map<-odom ({x:.2f}, {y:.2f}, {math.degrees(yaw):.1f} deg),"
+            f" {navigation['accepted']}/{navigation['matches']} matches accepted,"
+            f" {navigation['unmapped_cells']} unmapped cells in the live layer",
+            file=out,
+        )
     if truth is not None:  # simulation: what only the simulator knows
         x, y, yaw = truth["pose"]
         print(

@@ -385,6 +385,7 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
             context=mission.context,
             meta=meta,
             truth=mission.truth if mission.simulated else None,
+            navigation=mission.navigation_summary,
         )
         observers.append(recorder)
     rerun_log = None

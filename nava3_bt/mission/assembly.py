@@ -263,6 +263,30 @@ class Mission(abc.ABC):
             settings.model_budget if settings.model_budget is not None else settings.mission_timeout
         )
 
+    def navigation_summary(self) -> dict[str, Any] | None:
+        """The localiser's state and the live layer's size, for recordings (None: the base
+        navigates by itself)."""
+        if self.sensing is None:
+            return None
+        localiser = self.sensing.base.localiser
+        correction = localiser.correction
+        last = localiser.last
+        return {
+            "localiser": localiser.name,
+            "quality": round(float(localiser.quality), 2),
+            "correction": [
+                round(correction.x, 3),
+                round(correction.y, 3),
+                round(correction.yaw, 4),
+            ],
+            "matches": getattr(localiser, "matches", 0),
+            "accepted": getattr(localiser, "accepted", 0),
+            "last_match": None
+            if last is None
+            else {"quality": round(last.quality, 2), "accepted": last.accepted},
+            **self.sensing.layer.summary(self.context.clock.now()),
+        }
+
     @abc.abstractmethod
     def close(self) -> None:
         """Leave the base stopped and the drivers closed (every exit path calls it)."""

@@ -95,11 +95,14 @@ class RunRecorder:
         context: MissionContext,
         meta: dict,
         truth: Callable[[], dict[str, Any]] | None = None,
+        navigation: Callable[[], dict[str, Any] | None] | None = None,
     ) -> None:
         """`truth`: in simulation, what only the simulator knows (true pose, people,
         contacts), recorded beside the estimate under "truth" for debugging and reports."""
         self.truth = truth
         self._truth: dict[str, Any] | None = None
+        self.navigation = navigation  # the localiser and obstacle layer, when they change
+        self._navigation: dict[str, Any] | None = None
         self.path = path
         self.root = root
         self.context = context
@@ -167,7 +170,20 @@ class RunRecorder:
         if moved:
             self._pose = here
         truth = self._changed_truth()
-        if not (changed_status or changed_messages or changed_keys or calls or moved or truth):
+        navigation = self.navigation() if self.navigation is not None else None
+        if navigation == self._navigation:
+            navigation = None
+        else:
+            self._navigation = navigation
+        if not (
+            changed_status
+            or changed_messages
+            or changed_keys
+            or calls
+            or moved
+            or truth
+            or navigation
+        ):
             return
         line: dict[str, Any] = {
             "type": "tick",
@@ -186,6 +202,8 @@ class RunRecorder:
             line["pose"] = list(here)
         if truth:
             line["truth"] = truth
+        if navigation:
+            line["navigation"] = navigation
         self._write(line)
 
     def _changed_truth(self) -> dict[str, Any] | None:
