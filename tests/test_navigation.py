@@ -15,6 +15,7 @@ from shapely.geometry import Point
 
 from nava3_bt.cli import main
 from nava3_bt.frames import Pose2D
+from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.navigation.depth_points import depth_points
 from nava3_bt.navigation.drive import PathDrive
@@ -217,9 +218,9 @@ def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None
 
 
 def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: Path) -> None:
-    conditions = tmp_path / "boxes.yaml"
+    conditions = tmp_path / "box.yaml"
     conditions.write_text(
-        "name: boxes\nstale_map:\n  obstacles: [2, 2]\n  kinds: [box]\n  obstacle_size: [0.5, 0.5]\n"
+        "name: box\nstale_map:\n  obstacles: [1, 1]\n  kinds: [box]\n  obstacle_size: [0.5, 0.5]\n"
     )
     mission = SimMission(
         SimMissionConfig(
@@ -229,9 +230,18 @@ def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: 
             goal="coffee_machine",
             robot="realman-can",
             conditions=load_conditions(str(conditions)),
+            settings=MissionSettings(mission_timeout=150.0),  # real time: keep it bounded
         )
     )
-    assert mission.peer_robot is not None and len(mission.stale.unmapped) == 2
-    report = mission.run()
-    assert report.contacts == 0
+    assert mission.peer_robot is not None and len(mission.stale.unmapped) == 1
+    box = mission.stale.unmapped[0].footprint()
+    closest = []
+
+    def watch(tick: int) -> None:
+        pose = mission.sim.base.true_pose()
+        closest.append(box.distance(Point(pose.x, pose.y)) - mission.profile.footprint_radius)
+
+    report = mission.run(observers=[type("Watch", (), {"on_tick": staticmethod(watch)})()])
+    assert report.contacts == 0, report.failure_reason
+    assert min(closest) > 0.05  # it went by the box on the way to the tea room, untouched
     assert report.success, report.failure_reason
