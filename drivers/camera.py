@@ -77,15 +77,7 @@ class Camera(Closeable):
 
 def decimated(frame: RGBDFrame, step: int) -> RGBDFrame:
     """Every `step`-th pixel of a frame (pixel centres kept), with matching intrinsics."""
-    k = frame.intrinsics
-    scaled = CameraIntrinsics(
-        width=len(range(0, k.width, step)),
-        height=len(range(0, k.height, step)),
-        fx=k.fx / step,
-        fy=k.fy / step,
-        cx=k.cx / step,
-        cy=k.cy / step,
-    )
+    scaled = frame.intrinsics.decimated(step)
     ids = frame.instance_ids[::step, ::step] if frame.instance_ids is not None else None
     return RGBDFrame(
         rgb=frame.rgb[::step, ::step],

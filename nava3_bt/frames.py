@@ -55,6 +55,17 @@ class CameraIntrinsics:
         """What the authors' D435i colour stream reported at 640x480."""
         return cls(width=640, height=480, fx=606.0, fy=606.0, cx=335.0, cy=239.0)
 
+    def decimated(self, step: int) -> CameraIntrinsics:
+        """The intrinsics of every `step`-th pixel (pixel centres stay pixel centres)."""
+        return CameraIntrinsics(
+            width=len(range(0, self.width, step)),
+            height=len(range(0, self.height, step)),
+            fx=self.fx / step,
+            fy=self.fy / step,
+            cx=self.cx / step,
+            cy=self.cy / step,
+        )
+
     def matrix(self) -> np.ndarray:
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
 

@@ -88,15 +88,7 @@ class SimCamera(Camera):
         streaming depth at 5 Hz costs a sixteenth of a full capture."""
         renderer = self._decimated.get(decimation)
         if renderer is None:
-            k = self._intrinsics
-            scaled = CameraIntrinsics(
-                width=len(range(0, k.width, decimation)),
-                height=len(range(0, k.height, decimation)),
-                fx=k.fx / decimation,
-                fy=k.fy / decimation,
-                cx=k.cx / decimation,
-                cy=k.cy / decimation,
-            )
+            scaled = self._intrinsics.decimated(decimation)
             renderer = self._decimated[decimation] = Renderer(self._renderer.geometry, scaled)
         world_from_camera = world_from_base(self._base.true_pose()) @ self._base_from_camera
         view = renderer.render(
