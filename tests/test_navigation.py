@@ -176,13 +176,15 @@ def _matched(world, true: Pose2D, believed: Pose2D):
     points = depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2))
     localiser = DepthScanLocaliser(world_map.grid)
     scan = _to_base(points.scan, true)
-    match = match_scan(localiser.field, scan, believed, localiser.correction, localiser.settings)
+    match = match_scan(
+        localiser.field, scan, believed, localiser.correction, localiser.settings, prior=False
+    )  # the first match of a mission: no motion prior yet
     localiser.accept(match)
     return localiser, match
 
 
 def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
-    true = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa and the cabinet
+    true = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa, the cabinet and the wall
     believed = Pose2D(true.x + 0.4, true.y - 0.3, true.yaw + math.radians(10))  # 0.5 m, 10 deg
     localiser, match = _matched(hall, true, believed)
     assert match.accepted, match

@@ -111,7 +111,7 @@ class LiveSensing:
         if isinstance(localiser, DepthScanLocaliser):
             match = match_scan(
                 localiser.field, _to_base(points.scan, estimate), odometry, correction,
-                localiser.settings,
+                localiser.settings, prior=localiser.accepted > 0,
             )  # fmt: skip
         return SensingResult(points=points, seen_at=seen_at, match=match, estimate=estimate)
 

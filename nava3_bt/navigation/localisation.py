@@ -43,8 +43,9 @@ class MatchSettings:
     snap_xy: float = 0.25  # m: a larger correction that repeats is taken whole (relocalised)
     snap_yaw: float = 5.0  # degrees
     snap_agreement: int = 3  # consecutive matches that agree before a large correction
-    prior_xy: float = 0.4  # m: odometry's own uncertainty, a prior on the search
-    prior_yaw: float = 10.0  # degrees
+    first_fix_quality: float = 0.8  # the first accepted match this good is taken whole
+    prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search
+    prior_yaw: float = 15.0  # degrees
 
 
 @dataclass(frozen=True)
@@ -91,6 +92,8 @@ def match_scan(
     odom_pose: Pose2D,
     correction: Pose2D,
     settings: MatchSettings,
+    *,
+    prior: bool = True,
 ) -> Match:
     """The correction that best puts a base-frame scan (N, 2) on the map, searched around
     the current one (`correction` composed with the odometry pose is the prediction)."""
@@ -112,6 +115,8 @@ def match_scan(
         turn = (
             np.degrees(np.abs(np.angle(np.exp(1j * (yaws - predicted.yaw))))) / settings.prior_yaw
         )
+        if not prior:  # the first fix: the start pose may be off by anything in the window
+            return fit, fit
         return fit, fit * np.exp(-0.5 * (offset**2 + turn**2))
 
     def grid(centre: Pose2D, half_xy: float, step_xy: float, half_yaw: float, step_yaw: float):
@@ -221,6 +226,11 @@ class DepthScanLocaliser:
         self.accepted += 1
         self.quality = match.quality
         s = self.settings
+        if self.accepted == 1 and match.quality >= s.first_fix_quality:
+            # The first confident match localises the robot (a start pose that is off by
+            # half a metre is the commonest case): nothing earlier to stay consistent with.
+            self.correction = match.correction
+            return
         if match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw):
             # A large error (a drifted start, a slip): relocalise at once, but only once
             # several matches agree on it; one wrong match must not throw the robot.
