@@ -169,8 +169,15 @@ def test_without_a_goal_the_score_is_against_the_targets_category(
     server.responder = lambda body: "[(0.5, 0.5)]" if "Locate several" in str(body) else "[]"
     models = _models_file(tmp_path, server, {"pointer": ""})
     status, report, _, _, _ = _run(tmp_path, models, capsys, "--timeout", "120")
-    assert report["target_object"] == "coffee machine"
-    assert report["target_instance"].startswith("coffee_machine"), report["target_instance"]
+    # The pointer's points are dropped as inconsistent, so the search goes through the ranked
+    # candidates (coffee machine first); the score is against the last one's category.
+    assert "coffee machine" in str(report["candidates"]).split("coffee table")[0]
+    from nava3_bt.models.object_knowledge import lookup
+    from nava3_bt.sim_stubs.world_file import load_world
+
+    category = load_world("office").solid(report["target_instance"]).category
+    entry = lookup(report["target_object"])
+    assert entry.matches_category(category) if entry else category == report["target_object"]
     assert "target's category" in report["target_instance_source"]
     assert status == (0 if report["success"] else 1)
 
