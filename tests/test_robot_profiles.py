@@ -32,7 +32,7 @@ def _write(tmp_path: Path, text: str) -> Path:
 
 
 def test_builtin_profiles_load() -> None:
-    assert builtin_robot_names() == ["go2", "realman-can", "realman-tcp", "sim"]
+    assert builtin_robot_names() == ["go2", "realman-can", "realman-tcp", "ros2", "sim"]
     for name in builtin_robot_names():
         assert load_profile(name).name == name
     go2 = load_profile("go2")

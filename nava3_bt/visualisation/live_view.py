@@ -50,13 +50,13 @@ class LiveView:
         root: py_trees.behaviour.Behaviour,
         context: MissionContext,
         title: str,
-        stream: TextIO = sys.stdout,
+        stream: TextIO | None = None,
         min_interval: float = 0.1,
     ) -> None:
         self.root = root
         self.context = context
         self.title = title
-        self.stream = stream
+        self.stream = stream or sys.stdout  # at call time: the caller may have redirected it
         self.min_interval = min_interval
         self._last_text = ""
         self._last_draw = 0.0

@@ -13,10 +13,10 @@ from nava3_bt.clock import Clock
 class ProgressView(py_trees.visitors.VisitorBase):
     """A tree visitor that prints each leaf that finishes and what the running leaf is doing."""
 
-    def __init__(self, clock: Clock, stream: TextIO = sys.stdout) -> None:
+    def __init__(self, clock: Clock, stream: TextIO | None = None) -> None:
         super().__init__(full=False)
         self.clock = clock
-        self.stream = stream
+        self.stream = stream or sys.stdout  # at call time: the caller may have redirected it
         self._running: tuple[str, str] | None = None
         self._origin: float | None = None  # a robot's wall clock counts from boot, not 0
 
