@@ -163,17 +163,13 @@ class Go2Base(RampedBase):
             message = ", ".join(faults)
         return BaseHealth(stale=stale, faults=tuple(faults), message=message)
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        with self._lock:
-            self._ramp.halt()
-        self._stream.stop()
+    def _last_word(self) -> None:
         try:
-            self.client.StopMove()  # the last word, whatever the stream was doing
+            self.client.StopMove()
         except Exception as error:  # the SDK raises bare Exceptions on DDS trouble
             self._error(error)
+
+    def _release(self) -> None:
         self._subscriber.Close()
 
     # -- Go2 specifics ---------------------------------------------------------------------

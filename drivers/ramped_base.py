@@ -34,3 +34,22 @@ class RampedBase(Base):
     @property
     def command_stream(self) -> CommandStream:
         return self._stream
+
+    def close(self) -> None:
+        """Stop the ramp and the stream, send the transport's own stop, release it. Every
+        driver closes in this order; what differs is the last word and the release."""
+        if self._closed:
+            return
+        self._closed = True
+        with self._lock:
+            self._ramp.halt()
+        self._stream.stop()
+        self._last_word()
+        self._release()
+
+    def _last_word(self) -> None:
+        """Command a stop on the wire, whatever the stream was doing (errors flagged, not
+        raised: closing must reach the release)."""
+
+    def _release(self) -> None:
+        """Free the transport (bus, DDS entities, socket)."""

@@ -145,17 +145,13 @@ class RealManCanBase(RampedBase):
             message=message,
         )
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        with self._lock:
-            self._ramp.halt()
-        self._stream.stop()
+    def _last_word(self) -> None:
         try:
-            self._send(MOTION_COMMAND, _motion_signals(BodyVelocity()))  # the last word: stop
+            self._send(MOTION_COMMAND, _motion_signals(BodyVelocity()))
         except can.CanError as error:
             self._error(error)
+
+    def _release(self) -> None:
         self._notifier.stop()
         if self._owns_bus:
             self.bus.shutdown()

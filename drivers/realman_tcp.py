@@ -183,16 +183,14 @@ class RealManTcpBase(RampedBase, NavigatingBase):
             message=message + (f" (battery {battery}%)" if battery is not None and message else ""),
         )
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        self._stream.stop()
+    def _last_word(self) -> None:
         for path in ("/api/move/cancel", _joy_path(BodyVelocity())):
             try:
                 self._connection.request(path)
             except (OSError, ChassisError, ValueError) as error:
                 self._failed(error)
+
+    def _release(self) -> None:
         self._connection.close()
 
     # -- navigation ------------------------------------------------------------------------

@@ -158,18 +158,14 @@ class Ros2Base(RampedBase):
             message = ", ".join(faults)
         return BaseHealth(stale=stale, faults=tuple(faults), message=message)
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        with self._lock:
-            self._ramp.halt()
-        self._stream.stop()
+    def _last_word(self) -> None:
         try:
-            for _ in range(ZERO_REPEATS):  # the last word, whatever the stream was doing
+            for _ in range(ZERO_REPEATS):
                 self._publish(BodyVelocity(), time.monotonic())
         except Exception as error:  # DDS trouble must not keep the entities alive
             self._error(error)
+
+    def _release(self) -> None:
         self._endpoints.close()
 
     # -- ROS 2 specifics -------------------------------------------------------------------
