@@ -129,6 +129,11 @@ class WorkerPool:
             self._outstanding = [c for c in self._outstanding if not c.taken.is_set()]
             return bool(self._outstanding)
 
+    def running(self) -> bool:
+        """Whether any call not yet taken is still queued or running."""
+        with self._lock:
+            return any(not c.taken.is_set() and not c.future.done() for c in self._outstanding)
+
     def wait_idle(self, timeout: float | None = None) -> None:
         """Block until every outstanding call has finished running (taken or not)."""
         with self._lock:

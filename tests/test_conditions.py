@@ -197,12 +197,36 @@ def test_ideal_equals_no_conditions(capsys) -> None:
     for extra in ([], ["--conditions", "ideal"]):
         _run_json(*extra)
         report = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-        # Timing, and ticks: the tree ticks on while a model call holds the sim clock still.
-        for timing in ("wall_time_s", "tick_p50_ms", "tick_p99_ms", "tick_max_ms", "ticks"):
+        for timing in ("wall_time_s", "tick_p50_ms", "tick_p99_ms", "tick_max_ms"):
             report.pop(timing)
         reports.append(report)
     assert reports[0] == reports[1]
     assert reports[0]["conditions"] == "ideal" and reports[0]["contacts"] == 0
+
+
+def test_a_slow_model_changes_nothing_under_realistic_conditions() -> None:
+    """How long a model call takes on this machine must not change the episode: under
+    conditions the depth frames, the layer and the localiser run beside the tree, and a
+    tree that ticked on while a model thought let them act in a machine-dependent number
+    of ticks (the first episode of a bench worker, which loads the models, differed)."""
+    reports = []
+    for latency in (0.0, 0.25):
+        config = SimMissionConfig(
+            world="office",
+            instruction="I want a cup of coffee",
+            start=Pose2D(8.7, 5.6, 0.0),
+            seed=3,
+            goal="coffee_machine",
+            conditions=load_conditions("realistic-navigation"),
+            model_latency=latency,
+        )
+        reports.append(SimMission(config).run())
+    first, second = reports
+    assert first.ticks == second.ticks
+    assert first.final_pose == second.final_pose
+    assert first.path_length_m == second.path_length_m
+    assert first.mission_time_s == second.mission_time_s
+    assert first.pose_error_p95_m == second.pose_error_p95_m
 
 
 CONDITIONS_OK = """\

@@ -1,9 +1,10 @@
 """The tree runner: ticks at a fixed rate and stops the base on every way out.
 
 On a robot it ticks on wall time. In simulation it ticks in lock-step with the simulator:
-each tick advances the sim clock by one period, except while a worker (a model call, a
-plan, a capture) is still busy; then sim time stands still and the tree keeps ticking,
-so results do not depend on how fast this machine thinks, and the run is deterministic.
+each tick advances the sim clock by one period. Compute work (a plan, a capture, a depth
+frame) is waited for before the clock moves; while a model call is busy, sim time stands
+still and the tree waits for it, so results do not depend on how fast this machine thinks,
+and the run is deterministic.
 """
 
 from __future__ import annotations
@@ -163,16 +164,25 @@ class MissionRunner:
 
     def _advance_sim(self) -> None:
         # Planning and rendering are short and CPU-bound: wait for them, so ticks do not
-        # fight them for the interpreter. Model calls may be slow: keep ticking meanwhile.
+        # fight them for the interpreter. Model calls may be slow: wait for them below.
         for worker in self.compute:
             worker.wait_idle()
         busy = [w for w in self.workers if w.pending()]
         if busy:
+            # Sim time stands still while a model thinks, and the tree does not tick
+            # meanwhile: otherwise how many ticks a call takes would depend on this machine's
+            # speed, and so would what the observers do in those ticks (a depth frame swapped
+            # into the obstacle layer before or after a plan is asked for). The result shows
+            # on the next tick; the wait is checked against the budget a period at a time.
             began = time.perf_counter()
-            for worker in busy:
-                worker.wait_idle(timeout=self.period)
+            while any(w.running() for w in busy) and not self._stop_requested.is_set():
+                for worker in busy:
+                    worker.wait_idle(timeout=self.period)
+                waited = self._model_wait + time.perf_counter() - began
+                if self.model_budget is not None and waited > self.model_budget:
+                    break
             self._model_wait += time.perf_counter() - began
-            return  # sim time stands still while workers think
+            return
         assert self.sim_step is not None
         self.sim_step(self.period)
 
