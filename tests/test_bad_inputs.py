@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from nava3_bt.cli import main
+from nava3_bt.cli import build_parser, main
 from nava3_bt.errors import UserError
 from nava3_bt.mapping.map_directory import write_map_directory
 from nava3_bt.sim_stubs.world_file import load_world
@@ -354,3 +354,14 @@ def test_help_documents_the_exit_statuses(capsys) -> None:
     out = " ".join(capsys.readouterr().out.split())
     assert "0 success" in out and "2 a usage or configuration error" in out
     assert "130 interrupted by SIGINT" in out and "143 by SIGTERM" in out
+
+
+def test_every_command_has_a_help_that_formats(capsys) -> None:
+    """A stray % in a help text only breaks when --help is asked for: ask for each."""
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices  # argparse keeps them only here
+    for name, command in commands.items():
+        with pytest.raises(SystemExit) as stop:
+            main([name, "--help"])
+        assert stop.value.code == 0, name
+        assert command.prog.endswith(name) and "usage:" in capsys.readouterr().out

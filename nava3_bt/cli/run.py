@@ -143,7 +143,7 @@ def add_run_command(subparsers: argparse._SubParsersAction) -> None:
         default=defaults.waypoints_per_region,
         metavar="N",
         help="most waypoints explored in a region before switching; it is left sooner once"
-        f" {defaults.region_coverage:.0%} of its floor has been seen (default"
+        f" {defaults.region_coverage * 100:.0f}%% of its floor has been seen (default"
         f" {defaults.waypoints_per_region})",
     )
     run.add_argument(
