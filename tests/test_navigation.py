@@ -13,9 +13,11 @@ import py_trees
 import pytest
 from shapely.geometry import Point
 
+from nava3_bt import blackboard
+from nava3_bt.behaviours.approach import Approach
 from nava3_bt.cli import main
 from nava3_bt.frames import Pose2D
-from nava3_bt.mission.context import MissionSettings
+from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.navigation.depth_points import depth_points
 from nava3_bt.navigation.drive import PathDrive
@@ -101,6 +103,32 @@ class Rig:
         )
         self.messages: list[str] = []
 
+    def context(self) -> MissionContext:
+        """A mission context over this rig's navigation pieces, for ticking one leaf."""
+        settings = MissionSettings()
+        return MissionContext(
+            base=self.base, camera=self.sim.camera, reasoner=None, pointer=None,
+            models=WorkerPool(name="models"), compute=self.compute, clock=self.sim.clock,
+            grid=self.map.grid, planner=self.drive.planner, regions=[], global_view=None,
+            settings=settings, layer=self.layer, robot_radius=0.3,
+        )  # fmt: skip
+
+    def tick(self, leaf, seconds: float) -> list[str]:
+        """Tick `leaf` as the runner would (sensing after each tick, sim step between)."""
+        tree = py_trees.trees.BehaviourTree(root=leaf)
+        messages: list[str] = []
+        for _ in range(int(seconds / 0.05)):
+            tree.tick()
+            messages.append(leaf.feedback_message)
+            self.compute.end_tick()
+            self.sensing.on_tick(0)
+            self.compute.wait_idle()
+            if leaf.status != Status.RUNNING:
+                break
+            self.sim.step(0.05)
+        self.compute.shutdown()
+        return messages
+
     def go(self, goal: tuple[float, float], seconds: float, watch=None) -> Status:
         self.drive.start(goal)
         status = Status.RUNNING
@@ -149,6 +177,49 @@ def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_arou
     assert min(stopped) >= 0.2  # it stopped at least 0.2 m before the box...
     assert min(gaps) > 0.05  # ...and passed it without touching
     assert any("planning around it" in m for m in rig.messages)
+
+
+def test_an_approach_blocked_by_an_unmapped_box_is_made_from_another_side(hall) -> None:
+    """The nearest stand-off pose in front of the cabinet has a box on it: the drive gives
+    up on that side, and the approach comes at the target from another."""
+    target = (5.0, 3.25)  # on the cabinet's front
+    rig = Rig(hall)
+    context = rig.context()
+    first = Approach(name="probe", context=context)._standoffs(
+        target, (1.0, 2.0), rig.drive.planner
+    )[0]
+    truth, box = _with_box(hall, *first, side=0.45)
+    rig = Rig(hall, truth)
+    context = rig.context()
+    py_trees.tests.clear_blackboard()
+    state = blackboard.reset_mission_state("reach the cabinet")
+    state.target_position = target
+    leaf = Approach(name="Approach", context=context)
+    messages = rig.tick(leaf, 240.0)
+    assert leaf.status == Status.SUCCESS, messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert any("trying from another side" in m for m in messages)
+    pose = rig.sim.base.true_pose()
+    cabinet = hall.solid("cabinet").footprint()
+    assert cabinet.distance(Point(pose.x, pose.y)) <= 1.0  # the success criterion
+    assert box.footprint().distance(Point(pose.x, pose.y)) > 0.3
+    py_trees.tests.clear_blackboard()
+
+
+def test_a_target_deep_in_furniture_is_approached_as_close_as_the_map_allows(hall) -> None:
+    """A point pointed at the back of the cabinet has no free cell within the success
+    radius: the robot goes to the closest reachable one rather than giving the target up."""
+    target = (5.0, 3.95)  # the back of the cabinet, at the wall
+    rig = Rig(hall)
+    py_trees.tests.clear_blackboard()
+    state = blackboard.reset_mission_state("reach the cabinet")
+    state.target_position = target
+    leaf = Approach(name="Approach", context=rig.context())
+    messages = rig.tick(leaf, 120.0)
+    assert leaf.status == Status.SUCCESS, messages[-5:]
+    pose = rig.sim.base.true_pose()
+    assert hall.solid("cabinet").footprint().distance(Point(pose.x, pose.y)) <= 1.0
+    py_trees.tests.clear_blackboard()
 
 
 def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
