@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.mapping.room_parts import PART
 from nava3_bt.workers import WorkerCall
 
 
@@ -21,7 +22,8 @@ class ReasonGoal(MissionLeaf):
             instruction,
             ctx.reasoner.infer_goal,
             instruction,
-            ctx.regions,
+            # The map's rooms and regions: automatic parts are the search's business.
+            [r for r in ctx.regions if r.level != PART],
             ctx.global_view,
         )
         self.feedback_message = "reasoning about the instruction"

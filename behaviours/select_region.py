@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
+from nava3_bt.mapping.room_parts import PART, nearest_part
 from nava3_bt.models.candidates import candidate_goal, candidate_index, candidate_names
 from nava3_bt.models.interfaces import RegionOption
 
@@ -13,7 +14,8 @@ ALTERNATIVE_REGIONS = 3
 
 class SelectRegion(MissionLeaf):
     """Stay in the current region while it has waypoints left and no switch was decided;
-    otherwise take the highest-ranked region not yet searched for the current target. When
+    otherwise take the highest-ranked region not yet searched for the current target (a
+    large room without finer regions: its nearest part not yet searched). When
     none is left, the search moves to the goal's next candidate object (its regions searched
     afresh); fails when no candidate is left."""
 
@@ -62,6 +64,16 @@ class SelectRegion(MissionLeaf):
             region = self.context.region(label)
             if region is None or label in searched or self._covered(region, searched):
                 continue
+            parts = [r for r in self.context.regions if r.level == PART and r.room == label]
+            if parts:
+                # A large room is searched part by part, from where the robot is, and is
+                # left only when every part has been (each leaves once it has been seen).
+                left = [p for p in parts if p.label not in searched]
+                if not left:
+                    continue
+                pose = self.context.base.pose()
+                region = nearest_part(left, (pose.x, pose.y))
+                label = region.label
             self.bb.regions_visited = [*visited, label]
             self.bb.region = region
             self.bb.region_waypoints_left = self.context.settings.waypoints_per_region
@@ -76,9 +88,12 @@ class SelectRegion(MissionLeaf):
         return False
 
     def _covered(self, region: RegionOption, visited: list[str]) -> bool:
-        """A room whose finer region was searched counts as visited, and vice versa."""
+        """A room whose finer region was searched counts as visited, and vice versa (not its
+        automatic parts: those are searched in turn)."""
         for label in visited:
             other = self.context.region(label)
-            if other is not None and (other.room == region.label or region.room == other.label):
+            if other is None or other.level == PART:
+                continue
+            if other.room == region.label or region.room == other.label:
                 return True
         return False

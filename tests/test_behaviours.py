@@ -8,6 +8,7 @@ import threading
 import numpy as np
 import py_trees
 import pytest
+from shapely.geometry import Polygon
 
 from nava3_bt import blackboard
 from nava3_bt.behaviours.approach import Approach
@@ -22,8 +23,9 @@ from nava3_bt.behaviours.reason_goal import ReasonGoal
 from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
 from nava3_bt.behaviours.select_region import SelectRegion
 from nava3_bt.frames import Pose2D
+from nava3_bt.mapping.room_parts import with_room_parts
 from nava3_bt.mission.context import MissionSettings
-from nava3_bt.models.interfaces import Decision, GoalInference
+from nava3_bt.models.interfaces import Decision, GoalInference, RegionOption
 from nava3_bt.observations import Detection, ScanView
 from tests.stubs import FixedReasoner, ScriptedPointer, make_context
 
@@ -274,6 +276,32 @@ def test_approach_ends_within_a_metre_facing_the_target(state) -> None:
     bearing = math.atan2(7.0 - pose.y, 6.0 - pose.x)
     assert abs(math.remainder(bearing - pose.yaw, math.tau)) < 0.1
     assert ctx.base.stopped
+
+
+def test_a_large_room_without_finer_regions_is_searched_part_by_part(state) -> None:
+    hall = RegionOption("Hall", "room", ((0.0, 0.0), (10.0, 0.0), (10.0, 5.0), (0.0, 5.0)))
+    regions = with_room_parts([hall])
+    parts = [r for r in regions if r.level == "part"]
+    assert [p.label for p in parts] == [
+        "Hall (part 1 of 3)",
+        "Hall (part 2 of 3)",
+        "Hall (part 3 of 3)",
+    ]
+    assert sum(Polygon(p.polygon).area for p in parts) == pytest.approx(50.0)
+    ctx = make_context(regions=regions)  # the robot stands at (1, 1), in part 1
+    state.goal = GoalInference("cup", "cup", ("Hall",), "scripted")
+    entered = []
+    for k in range(3):
+        assert run(SelectRegion(name=f"SelectRegion{k}", context=ctx), ctx) == Status.SUCCESS
+        entered.append(state.region.label)
+        state.switch_region = True  # this part seen: the decision leaf says switch
+        ctx.base._pose = Pose2D(*Polygon(state.region.polygon).centroid.coords[0], 0.0)
+    assert entered == [p.label for p in parts]  # nearest first, then on along the room
+    assert run(SelectRegion(name="SelectRegionEnd", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "target not found after exploring 3 regions"
+    # The reasoner ranks the map's rooms; a room small enough for one scan is not split.
+    small = RegionOption("Nook", "room", ((0.0, 0.0), (4.0, 0.0), (4.0, 4.0), (0.0, 4.0)))
+    assert with_room_parts([small]) == [small]
 
 
 @pytest.mark.parametrize(

@@ -28,6 +28,7 @@ from nava3_bt.drivers.robot_profile import NavigationProfile, RobotProfile
 from nava3_bt.errors import UserError
 from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.map_directory import MapBundle
+from nava3_bt.mapping.room_parts import with_room_parts
 from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.report import MissionReport, pose_list
 from nava3_bt.mission.runner import MissionRunner, RunOutcome, TickObserver
@@ -186,7 +187,7 @@ class Mission(abc.ABC):
             clock=parts.clock,
             grid=parts.map.grid,
             planner=parts.planner,
-            regions=inputs.regions,
+            regions=with_room_parts(inputs.regions),
             global_view=inputs.global_view,
             topdown=parts.map.topdown,
             topdown_frame=parts.map.image_frame,
