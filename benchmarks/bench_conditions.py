@@ -8,7 +8,8 @@
 2. Wall time per episode of the same office episodes under both (informative: the episodes
    themselves differ in length under conditions).
 3. Determinism: the same `realistic` episodes with `--workers 1` and `--workers 2` give the
-   same episodes.jsonl (timing fields aside).
+   same episodes.jsonl (timing fields aside); where they differ, which fields. Do not edit
+   the code while it runs: the spawned workers import it afresh.
 """
 
 from __future__ import annotations
@@ -112,8 +113,13 @@ def main() -> None:
         one, two = base / "one", base / "two"
         _run(one, suite, "realistic", 1)
         _run(two, suite, "realistic", 2)
-        same = _rows(one) == _rows(two)
+        rows_one, rows_two = _rows(one), _rows(two)
+        same = rows_one == rows_two
         print(f"determinism under realistic, --workers 1 vs 2: {'identical' if same else 'DIFFER'}")
+        for a, b in zip(rows_one, rows_two, strict=True):
+            fields = [k for k in a if a[k] != b.get(k)]
+            if fields:  # say where, so a regression can be chased
+                print(f"  {a['key']}: {', '.join(fields)}")
 
 
 if __name__ == "__main__":
