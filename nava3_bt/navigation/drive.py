@@ -26,6 +26,10 @@ WAIT_SECONDS = 3.0  # something on the path (a person crossing): wait, then plan
 STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
 DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
 CHECK_STEP = 0.05  # m between footprint checks along the path ahead
+# m beyond the footprint a mark still blocks the path ahead: the layer holds only the faces
+# the camera saw (passing an obstacle, its far side was never seen), and the estimate the
+# path is checked from is a few centimetres off the truth.
+AHEAD_MARGIN = 0.15
 RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
 
 
@@ -186,7 +190,7 @@ class PathDrive:
                 along = travelled + length * k / steps
                 if along > horizon:
                     return None
-                if self.layer.blocked_near(x, y, self.robot_radius, now):
+                if self.layer.blocked_near(x, y, self.robot_radius + AHEAD_MARGIN, now):
                     return along - stopping
             travelled += length
             previous = point

@@ -36,7 +36,8 @@ DECIMATION = 4
 @dataclass(frozen=True)
 class SensingResult:
     points: DepthPoints
-    seen_at: np.ndarray  # the layer's new marks (computed off the tick, swapped in on it)
+    marks: tuple[np.ndarray, np.ndarray]  # the layer's new marks (computed off the tick,
+    # swapped in on it)
     match: Match | None
     estimate: Pose2D  # the pose the frame was placed with
 
@@ -75,8 +76,7 @@ class LiveSensing:
             except Exception:  # a lost frame: the next one comes a period later
                 result = None
             if result is not None:
-                self.layer.seen_at = result.seen_at
-                self.layer.updates += 1
+                self.layer.swap(result.marks)
                 if result.match is not None:
                     self.base.localiser.accept(result.match)
                 self.last = result
@@ -105,7 +105,7 @@ class LiveSensing:
     ) -> SensingResult:
         frame = self.camera.capture_depth(self.decimation)
         points = depth_points(frame, estimate, band=self.layer.settings.band)
-        seen_at = self.layer.updated(points, now)
+        marks = self.layer.updated(points, now)
         match = None
         localiser = self.base.localiser
         if isinstance(localiser, DepthScanLocaliser):
@@ -113,7 +113,7 @@ class LiveSensing:
                 localiser.field, _to_base(points.scan, estimate), odometry, correction,
                 localiser.settings, prior=localiser.accepted > 0,
             )  # fmt: skip
-        return SensingResult(points=points, seen_at=seen_at, match=match, estimate=estimate)
+        return SensingResult(points=points, marks=marks, match=match, estimate=estimate)
 
 
 def _to_base(points: np.ndarray, pose: Pose2D) -> np.ndarray:

@@ -44,6 +44,7 @@ class MatchSettings:
     snap_yaw: float = 5.0  # degrees
     snap_agreement: int = 3  # consecutive matches that agree before a large correction
     first_fix_quality: float = 0.8  # the first accepted match this good is taken whole
+    better_fit: float = 0.15  # how much better a large correction must fit than the estimate
     prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search
     prior_yaw: float = 15.0  # degrees
 
@@ -57,6 +58,9 @@ class Match:
     points: int
     jump: tuple[float, float] = (0.0, 0.0)  # m and rad between the prediction and the match
     odometry: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))  # at the scan
+    # How well the scan lies on the map at the prediction: a large correction must fit
+    # clearly better than the estimate it replaces (repeated structure fits as well).
+    predicted_quality: float = 0.0
 
     @property
     def pose(self) -> Pose2D:
@@ -168,7 +172,10 @@ def match_scan(
     found = pose.compose(_inverse(odom_pose))
     accepted = quality >= settings.min_quality and narrow <= settings.max_spread
     jump = (pose.distance_to(predicted), abs(wrap_angle(pose.yaw - predicted.yaw)))
-    return Match(found, quality, spread, accepted, points, jump, odom_pose)
+    at_prediction = float(
+        scores(np.array([predicted.x]), np.array([predicted.y]), np.array([predicted.yaw]))[0][0]
+    )
+    return Match(found, quality, spread, accepted, points, jump, odom_pose, at_prediction)
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -223,24 +230,31 @@ class DepthScanLocaliser:
         self.last = match
         if not match.accepted:
             return
+        s = self.settings
+        large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
+        if large and match.quality - match.predicted_quality < s.better_fit:
+            # The estimate fits the map about as well: another place that looks the same
+            # (a second door, the next desk), not an error to correct.
+            self._pending, self._agreeing = None, 0
+            return
         self.accepted += 1
         self.quality = match.quality
-        s = self.settings
         if self.accepted == 1 and match.quality >= s.first_fix_quality:
             # The first confident match localises the robot (a start pose that is off by
             # half a metre is the commonest case): nothing earlier to stay consistent with.
             self.correction = match.correction
             return
-        if match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw):
+        if large:
             # A large error (a drifted start, a slip): relocalise at once, but only once
-            # several matches agree on it; one wrong match must not throw the robot.
-            pose = match.pose
+            # several matches agree on it; one wrong match must not throw the robot. They
+            # agree on the correction (map <- odom), which stays put while the robot moves.
+            here = match.correction.compose(match.odometry)
             agrees = self._pending is not None and (
-                self._pending.distance_to(pose) < 0.15
-                and abs(wrap_angle(self._pending.yaw - pose.yaw)) < math.radians(3)
+                (there := self._pending.compose(match.odometry)).distance_to(here) < 0.15
+                and abs(wrap_angle(there.yaw - here.yaw)) < math.radians(3)
             )
             self._agreeing = self._agreeing + 1 if agrees else 1
-            self._pending = pose
+            self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
             return

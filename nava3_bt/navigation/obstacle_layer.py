@@ -22,6 +22,12 @@ class LayerSettings:
     size: float = 10.0  # m, side of the rolling window around the robot
     resolution: float = 0.05  # m per cell (the prior map's)
     decay: float = 12.0  # s a mark lasts without being seen again
+    # A cell marked in this many frames is something that stands (a person walking by marks
+    # a cell for a frame or two): it lasts `static_decay` s out of view, since a low box
+    # next to the robot is below the camera's lowest ray and cannot be seen again there.
+    # Seen free again (a ray through it), any mark is cleared at once.
+    static_frames: int = 3
+    static_decay: float = 180.0
     band: tuple[float, float] = (0.08, 1.4)  # heights that block: above the floor's noise
     # m: a camera sees an obstacle's near face only; what lies behind it is planned around
     # as if the obstacle were this much deeper (passing it, its side is out of view).
@@ -35,8 +41,10 @@ class ObstacleLayer:
         self.prior = prior
         self.settings = settings or LayerSettings()
         self.frame = prior.frame
-        # Last time each cell of the prior's lattice was seen occupied (-inf: never).
+        # Last time each cell of the prior's lattice was seen occupied (-inf: never), and in
+        # how many frames since it was last seen free.
         self.seen_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
+        self.frames = np.zeros((self.frame.height, self.frame.width), dtype=np.uint8)
         self.updates = 0
         # Marks this close to a mapped obstacle are that obstacle seen through a pose error:
         # the prior map has it already, and counting it twice would narrow every door.
@@ -44,14 +52,19 @@ class ObstacleLayer:
         self.near_prior = ndimage.binary_dilation(prior.data == OCCUPIED, iterations=grow)
 
     def update(self, points: DepthPoints, now: float) -> None:
-        self.seen_at = self.updated(points, now)
+        self.swap(self.updated(points, now))
+
+    def swap(self, marks: tuple[np.ndarray, np.ndarray]) -> None:
+        """Take the marks `updated` computed (on the tick: readers never see half a frame)."""
+        self.seen_at, self.frames = marks
         self.updates += 1
 
-    def updated(self, points: DepthPoints, now: float) -> np.ndarray:
-        """The marks after one frame, as a new array (so a worker can compute it while the
-        tick keeps reading the old one): clear along every bearing up to where free space
+    def updated(self, points: DepthPoints, now: float) -> tuple[np.ndarray, np.ndarray]:
+        """The marks after one frame, as new arrays (so a worker can compute them while the
+        tick keeps reading the old ones): clear along every bearing up to where free space
         ends, then mark the hits."""
         seen_at = self.seen_at.copy()
+        frames = self.frames.copy()
         f = self.frame
         half = self.settings.size / 2.0
         ox, oy = points.origin
@@ -66,25 +79,41 @@ class ObstacleLayer:
             )
             xs = ox + (ends[:, 0:1] - ox) * fractions
             ys = oy + (ends[:, 1:2] - oy) * fractions
-            self._set(seen_at, xs[inside], ys[inside], -np.inf)
+            rows, cols = self._cells(xs[inside], ys[inside])
+            seen_at[rows, cols] = -np.inf
+            frames[rows, cols] = 0
         if points.obstacles.size:
             near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
             marks = points.obstacles[near]
-            self._set(seen_at, marks[:, 0], marks[:, 1], now)
-        return seen_at
+            rows, cols = self._cells(marks[:, 0], marks[:, 1])
+            cells = np.unique(rows * f.width + cols)  # once per frame, however many points
+            rows, cols = cells // f.width, cells % f.width
+            seen_at[rows, cols] = now
+            frames[rows, cols] = np.minimum(frames[rows, cols], 254) + 1
+        return seen_at, frames
 
-    def _set(self, seen_at: np.ndarray, xs: np.ndarray, ys: np.ndarray, value: float) -> None:
+    def _cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         f = self.frame
         cols = np.floor((xs - f.origin_x) / f.resolution).astype(np.int64)
         rows = np.floor((ys - f.origin_y) / f.resolution).astype(np.int64)
         ok = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
-        seen_at[rows[ok], cols[ok]] = value
+        return rows[ok], cols[ok]
+
+    def _live(self, now: float, rows: slice | None = None, cols: slice | None = None) -> np.ndarray:
+        """Cells whose mark still holds: seen recently, or standing and seen within the
+        static memory."""
+        rows, cols = rows or slice(None), cols or slice(None)
+        age = now - self.seen_at[rows, cols]
+        s = self.settings
+        return (age <= s.decay) | (
+            (self.frames[rows, cols] >= s.static_frames) & (age <= s.static_decay)
+        )
 
     def marked(self, now: float, within: float | None = None) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
         already has."""
-        memory = self.settings.decay if within is None else within
-        return ((now - self.seen_at) <= memory) & ~self.near_prior
+        live = self._live(now) if within is None else (now - self.seen_at) <= within
+        return live & ~self.near_prior
 
     def fused(self, now: float, within: float | None = None) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on."""
@@ -106,9 +135,7 @@ class ObstacleLayer:
         c0, c1 = max(0, col - reach), min(f.width, col + reach + 1)
         if r0 >= r1 or c0 >= c1:
             return False
-        window = ((now - self.seen_at[r0:r1, c0:c1]) <= self.settings.decay) & ~self.near_prior[
-            r0:r1, c0:c1
-        ]
+        window = self._live(now, slice(r0, r1), slice(c0, c1)) & ~self.near_prior[r0:r1, c0:c1]
         if not window.any():
             return False
         rr, cc = np.nonzero(window)
