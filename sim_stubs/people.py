@@ -17,6 +17,7 @@ from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.conditions import PeopleCondition
 
 WAIT_MARGIN = 0.4  # m: a person stops this short of the robot (personal space), not into it
+PATIENCE = 3.0  # s a person waits for the robot before walking somewhere else
 
 
 @dataclass
@@ -28,6 +29,7 @@ class Person:
     speed: float = 0.0
     path: list[tuple[float, float]] = field(default_factory=list)
     pause_left: float = 0.0
+    waited: float = 0.0  # s spent waiting for the robot to get out of the way
 
 
 class Crowd:
@@ -79,7 +81,13 @@ class Crowd:
                 ny = person.y + (ty - person.y) * stride / distance
             gap = math.hypot(nx - robot.x, ny - robot.y) - person.radius - robot_radius
             if gap < WAIT_MARGIN and gap < self._gap(person, robot, robot_radius):
-                continue  # the robot is in the way: wait for it to move
+                # The robot is in the way: wait for it to move; a person does not wait for
+                # ever (a robot waiting for them would never go on), they walk elsewhere.
+                person.waited += dt
+                if person.waited >= PATIENCE:
+                    person.waited, person.path = 0.0, []
+                continue
+            person.waited = 0.0
             person.x, person.y = nx, ny
         for person in self.people:
             touching |= self._gap(person, robot, robot_radius) <= 0.0

@@ -29,7 +29,7 @@ CHECK_STEP = 0.05  # m between footprint checks along the path ahead
 # m beyond the footprint a mark still blocks the path ahead: the layer holds only the faces
 # the camera saw (passing an obstacle, its far side was never seen), and the estimate the
 # path is checked from is a few centimetres off the truth.
-AHEAD_MARGIN = 0.15
+AHEAD_MARGIN = 0.06  # less than the planner's safety margin: a path it plans passes
 RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
 
 
@@ -88,11 +88,12 @@ class PathDrive:
         """On the prior map, or the prior map with the live layer's marks (worker thread)."""
         if self.layer is None:
             return self.planner.plan(start, goal)
-        # Around everything the layer remembers; failing that, around what it saw in the
-        # last moment (a person who walked by leaves marks until they decay); failing that,
-        # on the map alone: the path ahead is still checked every tick.
-        for memory in (None, RECENT_SECONDS):
-            grid = self.layer.fused(now, within=memory)
+        # Around everything the layer remembers, grown by the depth of its unseen far sides;
+        # failing that (a box in a corridor closes it so), around the marks as seen; then
+        # around what it saw in the last moment (a person who walked by leaves marks until
+        # they decay); failing that, on the map alone: the path ahead is still checked.
+        for memory, unseen in ((None, True), (None, False), (RECENT_SECONDS, False)):
+            grid = self.layer.fused(now, within=memory, unseen=unseen)
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
                 return path
@@ -179,6 +180,11 @@ class PathDrive:
         assert self.layer is not None and self._follower is not None
         stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
         horizon = 2.0 * stopping + 0.3
+        need = self.robot_radius + AHEAD_MARGIN
+        # Where the robot already stands closer than the margin (it stopped by something,
+        # or a mark appeared beside it), the path may lead away or past, never closer.
+        here = self.layer.clearance(pose.x, pose.y, need, now)
+        allowed = min(need, max(self.robot_radius + 0.02, here - 0.02))
         travelled = 0.0
         previous = (pose.x, pose.y)
         for point in self._follower.path[self._follower.index :]:
@@ -190,7 +196,7 @@ class PathDrive:
                 along = travelled + length * k / steps
                 if along > horizon:
                     return None
-                if self.layer.blocked_near(x, y, self.robot_radius + AHEAD_MARGIN, now):
+                if self.layer.clearance(x, y, need, now) < allowed:
                     return along - stopping
             travelled += length
             previous = point

@@ -36,7 +36,9 @@ DECIMATION = 4
 @dataclass(frozen=True)
 class SensingResult:
     points: DepthPoints
-    marks: tuple[np.ndarray, np.ndarray]  # the layer's new marks (computed off the tick,
+    marks: tuple[
+        np.ndarray, np.ndarray, np.ndarray
+    ]  # the layer's new marks (computed off the tick,
     # swapped in on it)
     match: Match | None
     estimate: Pose2D  # the pose the frame was placed with

@@ -28,6 +28,9 @@ class LayerSettings:
     # Seen free again (a ray through it), any mark is cleared at once.
     static_frames: int = 3
     static_decay: float = 180.0
+    # s: a mark on floor seen free this recently moved there (a person walking or standing
+    # a moment): it never counts as standing, however many frames see it.
+    moved_in: float = 15.0
     band: tuple[float, float] = (0.08, 1.4)  # heights that block: above the floor's noise
     # m: a camera sees an obstacle's near face only; what lies behind it is planned around
     # as if the obstacle were this much deeper (passing it, its side is out of view).
@@ -45,6 +48,7 @@ class ObstacleLayer:
         # how many frames since it was last seen free.
         self.seen_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
         self.frames = np.zeros((self.frame.height, self.frame.width), dtype=np.uint8)
+        self.free_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
         self.updates = 0
         # Marks this close to a mapped obstacle are that obstacle seen through a pose error:
         # the prior map has it already, and counting it twice would narrow every door.
@@ -54,17 +58,18 @@ class ObstacleLayer:
     def update(self, points: DepthPoints, now: float) -> None:
         self.swap(self.updated(points, now))
 
-    def swap(self, marks: tuple[np.ndarray, np.ndarray]) -> None:
+    def swap(self, marks: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         """Take the marks `updated` computed (on the tick: readers never see half a frame)."""
-        self.seen_at, self.frames = marks
+        self.seen_at, self.frames, self.free_at = marks
         self.updates += 1
 
-    def updated(self, points: DepthPoints, now: float) -> tuple[np.ndarray, np.ndarray]:
+    def updated(self, points: DepthPoints, now: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The marks after one frame, as new arrays (so a worker can compute them while the
         tick keeps reading the old ones): clear along every bearing up to where free space
         ends, then mark the hits."""
         seen_at = self.seen_at.copy()
         frames = self.frames.copy()
+        free_at = self.free_at.copy()
         f = self.frame
         half = self.settings.size / 2.0
         ox, oy = points.origin
@@ -82,6 +87,7 @@ class ObstacleLayer:
             rows, cols = self._cells(xs[inside], ys[inside])
             seen_at[rows, cols] = -np.inf
             frames[rows, cols] = 0
+            free_at[rows, cols] = now
         if points.obstacles.size:
             near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
             marks = points.obstacles[near]
@@ -89,8 +95,9 @@ class ObstacleLayer:
             cells = np.unique(rows * f.width + cols)  # once per frame, however many points
             rows, cols = cells // f.width, cells % f.width
             seen_at[rows, cols] = now
-            frames[rows, cols] = np.minimum(frames[rows, cols], 254) + 1
-        return seen_at, frames
+            moved = (now - free_at[rows, cols]) <= self.settings.moved_in
+            frames[rows, cols] = np.where(moved, 1, np.minimum(frames[rows, cols], 254) + 1)
+        return seen_at, frames, free_at
 
     def _cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         f = self.frame
@@ -115,10 +122,11 @@ class ObstacleLayer:
         live = self._live(now) if within is None else (now - self.seen_at) <= within
         return live & ~self.near_prior
 
-    def fused(self, now: float, within: float | None = None) -> OccupancyGrid:
-        """The prior map with the live marks drawn in: what the planner plans on."""
+    def fused(self, now: float, within: float | None = None, unseen: bool = True) -> OccupancyGrid:
+        """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
+        grow the marks by the unseen depth (their far sides were not seen)."""
         data = self.prior.data.copy()
-        grow = round(self.settings.unseen_depth / self.frame.resolution)
+        grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
         marked = self.marked(now, within)
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
@@ -127,21 +135,27 @@ class ObstacleLayer:
 
     def blocked_near(self, x: float, y: float, radius: float, now: float) -> bool:
         """Whether a live mark lies within `radius` of (x, y) (a footprint check)."""
+        return self.clearance(x, y, radius, now) <= radius
+
+    def clearance(self, x: float, y: float, reach: float, now: float) -> float:
+        """Distance from (x, y) to the nearest live mark, looked for within `reach` (inf
+        when none is that close)."""
         f = self.frame
-        reach = math.ceil(radius / f.resolution)
+        cells = math.ceil(reach / f.resolution)
         col = int((x - f.origin_x) / f.resolution)
         row = int((y - f.origin_y) / f.resolution)
-        r0, r1 = max(0, row - reach), min(f.height, row + reach + 1)
-        c0, c1 = max(0, col - reach), min(f.width, col + reach + 1)
+        r0, r1 = max(0, row - cells), min(f.height, row + cells + 1)
+        c0, c1 = max(0, col - cells), min(f.width, col + cells + 1)
         if r0 >= r1 or c0 >= c1:
-            return False
+            return math.inf
         window = self._live(now, slice(r0, r1), slice(c0, c1)) & ~self.near_prior[r0:r1, c0:c1]
         if not window.any():
-            return False
+            return math.inf
         rr, cc = np.nonzero(window)
         cx = f.origin_x + (cc + c0 + 0.5) * f.resolution
         cy = f.origin_y + (rr + r0 + 0.5) * f.resolution
-        return bool((np.hypot(cx - x, cy - y) <= radius).any())
+        nearest = float(np.hypot(cx - x, cy - y).min())
+        return nearest if nearest <= reach else math.inf
 
     def summary(self, now: float) -> dict[str, int]:
         return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}
