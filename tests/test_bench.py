@@ -74,7 +74,7 @@ def test_builtin_suites_check_out() -> None:
             ("scene: Workstation", "scene: Balcony"),
             "goal 'printer' is in 'Workstation', not 'Balcony'",
         ),
-        (("id: water", "id: coffee"), "task id 'coffee' appears twice"),
+        (("id: water", "id: coffee"), "tasks.yaml:5: id: task id 'coffee' appears twice"),
         (
             ("instruction: I need to print my slides", "instruction: '  '"),
             "expected non-empty text",
@@ -110,6 +110,19 @@ def test_jsonl_task_files_and_their_errors(tmp_path: Path, capsys) -> None:
         load_suite(str(bad), world="office")
     assert main(["bench", "--tasks", str(bad), "--out", str(tmp_path / "o")]) == 2
     assert "not JSON" in capsys.readouterr().err
+    twice = _write(
+        tmp_path,
+        '{"id": "a", "instruction": "I want a cup of coffee", "goal": "coffee_machine"}\n\n'
+        '{"id": "a", "instruction": "I am thirsty", "goal": "water_dispenser"}\n',
+        "twice.jsonl",
+    )
+    with pytest.raises(TaskFileError, match=r"twice.jsonl:3: id: task id 'a' appears twice"):
+        load_suite(str(twice), world="office")
+    odd = _write(
+        tmp_path, '{"id": "b", "instruction": "x", "goal": "tv_a", "colour": 1}\n', "o.jsonl"
+    )
+    with pytest.raises(TaskFileError, match=r"o.jsonl:1: colour: unknown key 'colour'"):
+        load_suite(str(odd), world="office")
 
 
 def test_start_poses_are_free_outside_the_goal_area_and_seeded() -> None:

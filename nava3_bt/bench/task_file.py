@@ -86,7 +86,8 @@ def load_suite(name_or_path: str, world: str | None = None) -> TaskSuite:
     path = suite_path(name_or_path)
     if path.suffix == ".jsonl":
         raw, name = _read_jsonl(path), path.stem
-        tasks = [_task(entry, f"line {i}", world, "") for i, entry in raw]
+        tasks = [_task(entry, f"{path}:{i}", world, "") for i, entry in raw]
+        places = [f"{path}:{i}" for i, _ in raw]
     else:
         data, lines = read_document(path, "task file", TaskFileError)
         with located_problems(path, lines, TaskFileError):
@@ -100,9 +101,10 @@ def load_suite(name_or_path: str, world: str | None = None) -> TaskSuite:
                 _task(entry, f"tasks[{i}]", default_world, f"tasks[{i}]")
                 for i, entry in enumerate(entries)
             ]
+        places = [f"{path}:{lines.line(f'tasks[{i}]') or '?'}" for i in range(len(tasks))]
     if not tasks:
         raise TaskFileError(f"{path}: no tasks")
-    _check_unique(tasks, path)
+    _check_unique(tasks, places)
     return TaskSuite(name=name, tasks=tuple(tasks), source=str(path))
 
 
@@ -165,16 +167,19 @@ def _task(entry: Any, where: str, default_world: str | None, key_path: str) -> T
     return Task(task_id, instruction, goal, world_name, actual, notes)
 
 
-def _check_unique(tasks: list[Task], path: Path) -> None:
-    ids: set[str] = set()
+def _check_unique(tasks: list[Task], places: list[str]) -> None:
+    """`places`: file:line of each task, for the message."""
+    ids: dict[str, str] = {}
     goals: dict[tuple[str, str], str] = {}
-    for task in tasks:
+    for task, place in zip(tasks, places, strict=True):
         if task.id in ids:
-            raise TaskFileError(f"{path}: task id {task.id!r} appears twice")
-        ids.add(task.id)
+            raise TaskFileError(
+                f"{place}: id: task id {task.id!r} appears twice (first at {ids[task.id]})"
+            )
+        ids[task.id] = place
         key = (task.world, task.instruction.lower())
         if goals.setdefault(key, task.goal) != task.goal:
             raise TaskFileError(
-                f"{path}: task {task.id!r}: the same instruction in {task.world} has two goals"
+                f"{place}: task {task.id!r}: the same instruction in {task.world} has two goals"
                 f" ({goals[key]!r} and {task.goal!r}); a task needs one"
             )
