@@ -57,6 +57,8 @@ class PathDrive:
         self.robot_radius = robot_radius
         self._speed = 0.0
         self._blocked_since: float | None = None
+        self._planned_around = False  # replanned for what lies on the path ahead already
+        self._moving_ahead = False  # what lies there moved in (a person)
         self.base = base
         self.planner = planner
         self.compute = compute
@@ -72,7 +74,7 @@ class PathDrive:
     def start(self, goal: Point2) -> None:
         self.goal = goal
         self._replans = 0
-        self._blocked_since = None
+        self._blocked_since, self._planned_around = None, False
         self._request_plan()
 
     def _request_plan(self) -> None:
@@ -91,13 +93,14 @@ class PathDrive:
         # Around everything the layer remembers, grown by the depth of its unseen far sides;
         # failing that (a box in a corridor closes it so), around the marks as seen; then
         # around what it saw in the last moment (a person who walked by leaves marks until
-        # they decay); failing that, on the map alone: the path ahead is still checked.
+        # they decay). Failing that the goal is out of reach: a path through what the
+        # camera sees now would only lead the robot up to it and leave it waiting there.
         for memory, unseen in ((None, True), (None, False), (RECENT_SECONDS, False)):
             grid = self.layer.fused(now, within=memory, unseen=unseen)
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
                 return path
-        return self.planner.plan(start, goal)
+        return None
 
     def poll(self) -> DriveOutcome:
         if self._plan_call is not None:
@@ -129,9 +132,20 @@ class PathDrive:
         ahead = None
         if self.layer is not None:
             ahead = self._clear_ahead(pose, now)
-            if ahead is not None and ahead <= 0.0:
+            if ahead is None:
+                self._blocked_since, self._planned_around = None, False
+            elif not self._planned_around and not self._moving_ahead:
+                # Something that stands, which the plan did not know of, lies on the path
+                # ahead: plan around it now, once (the layer has it); if the new path meets
+                # it too, slow and wait. Something that moved there (a person) is waited for.
+                self._planned_around = True
+                self.base.stop()
+                self._request_plan()
+                return DriveOutcome(Status.RUNNING, "obstacle ahead, planning around it")
+            elif ahead <= 0.0:
+                # Waiting counts from the first stop: creeping on between stops must not
+                # restart it (the robot would inch towards the obstacle for ever).
                 return self._wait_or_replan(now)
-            self._blocked_since = None
         collided = self.base.health().collided
         if collided or now - self._last_progress > STALL_SECONDS:
             self.base.stop()
@@ -197,6 +211,7 @@ class PathDrive:
                 if along > horizon:
                     return None
                 if self.layer.clearance(x, y, need, now) < allowed:
+                    self._moving_ahead = self.layer.moving_near(x, y, need, now)
                     return along - stopping
             travelled += length
             previous = point

@@ -14,7 +14,7 @@ from scipy import ndimage
 from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
-PRIOR_MARGIN = 0.1  # m around mapped obstacles where a mark is the map's own obstacle
+PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own obstacle
 
 
 @dataclass(frozen=True)
@@ -77,9 +77,11 @@ class ObstacleLayer:
             ends = points.free_ends
             lengths = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
             steps = np.arange(0.0, half, f.resolution)
-            # Sample each ray up to one cell short of its end (the end may be the obstacle).
+            # Sample each ray up to two cells short of its end: the end may be the obstacle,
+            # and a pose estimate a few centimetres off from frame to frame would otherwise
+            # clear an obstacle's edge cells every other frame (it would look as if moving).
             fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
-            inside = (steps[None, :] < (lengths[:, None] - f.resolution)) & (
+            inside = (steps[None, :] < (lengths[:, None] - 2 * f.resolution)) & (
                 steps[None, :] >= points.free_starts[:, None]
             )
             xs = ox + (ends[:, 0:1] - ox) * fractions
@@ -136,6 +138,18 @@ class ObstacleLayer:
     def blocked_near(self, x: float, y: float, radius: float, now: float) -> bool:
         """Whether a live mark lies within `radius` of (x, y) (a footprint check)."""
         return self.clearance(x, y, radius, now) <= radius
+
+    def moving_near(self, x: float, y: float, radius: float, now: float) -> bool:
+        """Whether a live mark within `radius` of (x, y) lies on floor seen free moments
+        before (something that moved there: wait for it rather than plan around it)."""
+        f = self.frame
+        cells = math.ceil(radius / f.resolution)
+        col = int((x - f.origin_x) / f.resolution)
+        row = int((y - f.origin_y) / f.resolution)
+        rows = slice(max(0, row - cells), min(f.height, row + cells + 1))
+        cols = slice(max(0, col - cells), min(f.width, col + cells + 1))
+        moved = (now - self.free_at[rows, cols]) <= self.settings.moved_in
+        return bool((self._live(now, rows, cols) & moved & ~self.near_prior[rows, cols]).any())
 
     def clearance(self, x: float, y: float, reach: float, now: float) -> float:
         """Distance from (x, y) to the nearest live mark, looked for within `reach` (inf
