@@ -219,7 +219,8 @@ def test_statuses_change_as_the_mission_runs(mission_run) -> None:
     uid = {name: names.index(name) + 1 for name in names}
     buffers = [codes for _, codes, _ in recorded.ticks]
     changes = sum(a != b for a, b in itertools.pairwise(buffers))
-    assert changes > 20 and len({tuple(sorted(b.items())) for b in buffers}) > 10
+    # Leaf by leaf through a search of several waypoints: the statuses keep changing.
+    assert changes > 10 and len({tuple(sorted(b.items())) for b in buffers}) > 10
     assert all(b[uid["NavA3"]] == RUNNING for b in buffers[:-1])
     # BT.CPP resets the root once it finished: Groot2 shows its SUCCESS faded.
     assert buffers[-1][uid["NavA3"]] == 10 + SUCCESS

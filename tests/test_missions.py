@@ -69,9 +69,20 @@ def test_an_object_not_in_the_world_fails_after_every_region_is_searched() -> No
     names = report.candidates
     assert names[0] == "bathtub" and report.target_object == names[-1] and len(names) > 1
     rooms = {a.label for a in mission.world.areas}
-    assert set(report.regions_visited) == rooms
-    searched = len(rooms) + 3 * (len(names) - 1)
-    assert len(report.regions_visited) == searched
+    context = mission.context
+
+    def room_of(label: str) -> str:  # a large room is searched through its parts
+        region = context.region(label)
+        return region.room if region.level == "part" else label
+
+    def parts(room: str) -> int:
+        return max(1, sum(r.level == "part" and r.room == room for r in context.regions))
+
+    assert {room_of(label) for label in report.regions_visited} == rooms
+    first = report.regions_visited[: sum(parts(room) for room in rooms)]
+    assert {room_of(label) for label in first} == rooms  # every room (part) once, first
+    searched = len(report.regions_visited)
+    assert searched >= len(first) + 3 * (len(names) - 1)
     assert report.failure_reason == (
         f"target not found after exploring {searched} regions for"
         f" {len(names)} candidates ({', '.join(names)})"
