@@ -70,6 +70,7 @@ class Approach(MissionLeaf):
         for radii, need_sight in (
             ((radius, radius + 0.1, radius - 0.1, radius + 0.2), True),
             (tuple(np.arange(radius, reach, 0.05)), False),
+            (tuple(np.arange(reach + 0.05, reach + BEST_EFFORT, 0.05)), False),
         ):
             for r in radii:
                 tier = []
@@ -81,13 +82,6 @@ class Approach(MissionLeaf):
                         continue
                     tier.append((math.dist(point, here), point))
                 tiers.append(sorted(tier))
-        for r in np.arange(reach + 0.05, reach + BEST_EFFORT, 0.05):
-            tier = []
-            for angle in angles:
-                point = (target[0] + r * math.cos(angle), target[1] + r * math.sin(angle))
-                if planner.reachable(here, point):
-                    tier.append((math.dist(point, here), point))
-            tiers.append(sorted(tier))
         return [point for tier in tiers for _, point in tier]
 
     def _next_side(self, candidates: list[tuple[float, float]]) -> tuple[float, float] | None:

@@ -135,39 +135,37 @@ class ObstacleLayer:
         data[marked] = OCCUPIED
         return OccupancyGrid(data=data, frame=self.frame)
 
-    def blocked_near(self, x: float, y: float, radius: float, now: float) -> bool:
-        """Whether a live mark lies within `radius` of (x, y) (a footprint check)."""
-        return self.clearance(x, y, radius, now) <= radius
+    def _window(self, x: float, y: float, reach: float) -> tuple[slice, slice]:
+        """The square of cells within `reach` of (x, y), clipped to the grid."""
+        f = self.frame
+        cells = math.ceil(reach / f.resolution)
+        col = int((x - f.origin_x) / f.resolution)
+        row = int((y - f.origin_y) / f.resolution)
+        return (
+            slice(max(0, row - cells), min(f.height, row + cells + 1)),
+            slice(max(0, col - cells), min(f.width, col + cells + 1)),
+        )
 
     def moving_near(self, x: float, y: float, radius: float, now: float) -> bool:
         """Whether a live mark within `radius` of (x, y) lies on floor seen free moments
         before (something that moved there: wait for it rather than plan around it)."""
-        f = self.frame
-        cells = math.ceil(radius / f.resolution)
-        col = int((x - f.origin_x) / f.resolution)
-        row = int((y - f.origin_y) / f.resolution)
-        rows = slice(max(0, row - cells), min(f.height, row + cells + 1))
-        cols = slice(max(0, col - cells), min(f.width, col + cells + 1))
+        rows, cols = self._window(x, y, radius)
         moved = (now - self.free_at[rows, cols]) <= self.settings.moved_in
         return bool((self._live(now, rows, cols) & moved & ~self.near_prior[rows, cols]).any())
 
     def clearance(self, x: float, y: float, reach: float, now: float) -> float:
         """Distance from (x, y) to the nearest live mark, looked for within `reach` (inf
         when none is that close)."""
-        f = self.frame
-        cells = math.ceil(reach / f.resolution)
-        col = int((x - f.origin_x) / f.resolution)
-        row = int((y - f.origin_y) / f.resolution)
-        r0, r1 = max(0, row - cells), min(f.height, row + cells + 1)
-        c0, c1 = max(0, col - cells), min(f.width, col + cells + 1)
-        if r0 >= r1 or c0 >= c1:
+        rows, cols = self._window(x, y, reach)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
             return math.inf
-        window = self._live(now, slice(r0, r1), slice(c0, c1)) & ~self.near_prior[r0:r1, c0:c1]
+        window = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
         if not window.any():
             return math.inf
+        f = self.frame
         rr, cc = np.nonzero(window)
-        cx = f.origin_x + (cc + c0 + 0.5) * f.resolution
-        cy = f.origin_y + (rr + r0 + 0.5) * f.resolution
+        cx = f.origin_x + (cc + cols.start + 0.5) * f.resolution
+        cy = f.origin_y + (rr + rows.start + 0.5) * f.resolution
         nearest = float(np.hypot(cx - x, cy - y).min())
         return nearest if nearest <= reach else math.inf
 
