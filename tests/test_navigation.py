@@ -179,6 +179,22 @@ def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_arou
     assert any("planning around it" in m for m in rig.messages)
 
 
+def test_the_base_brakes_while_a_new_path_is_planned(hall) -> None:
+    """A new goal (or a replan) takes the path away until the planner answers: with no path,
+    nothing checks the way ahead, so the base must not drive on its last command."""
+    rig = Rig(hall)
+    rig.drive.start((9.0, 2.0))
+    for _ in range(40):  # two seconds: up to speed
+        rig.drive.poll()
+        rig.compute.end_tick()
+        rig.compute.wait_idle()
+        rig.sim.step(0.05)
+    assert rig.sim.base.velocity[0] > 0.3
+    rig.drive.start((1.0, 1.0))  # the planner's answer comes on a later tick
+    assert rig.sim.base.command == (0.0, 0.0, 0.0)
+    rig.compute.shutdown()
+
+
 def test_an_approach_blocked_by_an_unmapped_box_is_made_from_another_side(hall) -> None:
     """The nearest stand-off pose in front of the cabinet has a box on it: the drive gives
     up on that side, and the approach comes at the target from another."""

@@ -81,6 +81,10 @@ class PathDrive:
         pose = self.base.pose()
         start = (pose.x, pose.y)
         self._follower = None
+        # Without a path nothing checks the way ahead: a base left on its last command would
+        # drive on (turning, at speed) until its watchdog stopped it. Brake while planning.
+        self.base.stop()
+        self._speed = 0.0
         self._plan_call = self.compute.submit(
             "planner", "plan", f"{start} -> {self.goal}", self._plan, start, self.goal,
             self.clock.now(),
