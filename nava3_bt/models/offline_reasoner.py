@@ -19,6 +19,7 @@ from importlib import resources
 
 import numpy as np
 
+from nava3_bt.models.instruction_parse import parse_instruction
 from nava3_bt.models.instruction_roles import (
     HELD_DETERMINERS,
     Roles,
@@ -51,6 +52,8 @@ SERVED_WEIGHT_NOT_HELD = 0.5  # "fry an egg": the rest of the sentence still cou
 DESCRIPTION_WEIGHT = 1.0  # the description sentence, beside the best single name or need
 VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
 BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
+# A held thing no candidate names ("this leftover soup"): weight of the reading without it.
+HELD_CONTEXT_BLEND = 0.5
 TEMPERATURE = 0.08  # softmax temperature: the lowest log-loss on the dev half (calibrated)
 TOP_CANDIDATES = 5
 # Words too generic to tie a region label to a room type.
@@ -245,11 +248,16 @@ class OfflineReasoner(ReasoningModel):
         overlap, read on the text without its negated spans and with words in a verb's
         place ("watch the game") not counted as names. held: a named object the user has
         ("this apple core") loses to what serves the rest of the sentence ("throw away
-        it"), which every other candidate is also scored on. negated: named in a negated
-        span. building: no room of this building holds such an object (open vocabulary).
+        it"), which every other candidate is also scored on. held thing set aside: the
+        parser finds something the user has that no candidate names ("this leftover
+        soup"), and the reading without it is blended in. Verbs are the regex roles' and
+        the parser's part-of-speech tags. negated: named in a negated span. building: no
+        room of this building holds such an object (open vocabulary).
         """
         roles = read_roles(object_text)
-        verbs = {stem(v) for v in roles.verbs}
+        parse = parse_instruction(roles.positive)  # None without the parser: regex roles only
+        verb_words = set(roles.verbs) | (parse.verbs if parse is not None else set())
+        verbs = {stem(v) for v in verb_words}
         tokens = set(content_tokens(roles.positive))
         lexical = np.array([self._lexical(c, tokens, verbs) for c in self.candidates])
         count = len(self.candidates)
@@ -270,9 +278,11 @@ class OfflineReasoner(ReasoningModel):
             and parts["similarity"].max() < MIN_SIMILARITY
         )
         mentions = self._mentions(roles, tokens - verbs)
+        held_phrases = parse.held if parse is not None else ()
         held = np.zeros(count)
         served = np.zeros(count)
-        if mentions and not roles.locating:
+        set_aside = np.zeros(count)
+        if (mentions or held_phrases) and not roles.locating:
             masked = roles.positive
             owned = False
             for index, phrase in mentions:
@@ -281,10 +291,19 @@ class OfflineReasoner(ReasoningModel):
                     roles.holding
                     or determiner in HELD_DETERMINERS
                     or acted_on(roles.positive, phrase)
+                    or any(phrase in h.split() for h in held_phrases)
                 ):
                     held[index] = -HELD_PENALTY
                     owned = True
                 masked = mask_phrase(masked, phrase)
+            unnamed_held = False
+            for phrase in held_phrases:
+                # What the user has, though no candidate is named in it ("this leftover
+                # soup"): the rest of the sentence says what serves it.
+                head = phrase.split()[-1]
+                if re.search(r"\b" + re.escape(head), masked):
+                    masked = mask_phrase(masked, head)
+                    owned = unnamed_held = True
             if self.embedder is not None and masked != roles.positive:
                 masked_tokens = set(content_tokens(masked))
                 others = (
@@ -295,8 +314,17 @@ class OfflineReasoner(ReasoningModel):
                 mentioned = [i for i, _ in mentions]
                 others[mentioned] = -np.inf
                 weight = 1.0 if owned else SERVED_WEIGHT_NOT_HELD
-                served = weight * np.maximum(others - base, 0.0)
+                if unnamed_held:
+                    # No candidate names what the user has, so none carries a held penalty:
+                    # blend in the reading without it, for every candidate, either way
+                    # (the soup draws the ladle; "somewhere it stays cold" the fridge).
+                    delta = others - base
+                    delta[mentioned] = 0.0
+                    set_aside = HELD_CONTEXT_BLEND * delta
+                else:
+                    served = weight * np.maximum(others - base, 0.0)
         parts["served by the rest"] = served
+        parts["held thing set aside"] = set_aside
         parts["held"] = held
         negated = np.zeros(count)
         for span in roles.negated:
@@ -313,7 +341,7 @@ class OfflineReasoner(ReasoningModel):
                 negated[i] = -NEGATED_PENALTY
         verb = np.zeros(count)
         for i, c in enumerate(self.candidates):
-            if c.words in roles.verbs:  # "watch the game": a verb, not the watch
+            if c.words in verb_words:  # "watch the game": a verb, not the watch
                 verb[i] = -VERB_PENALTY
         parts["verb, not object"] = verb
         parts["negated"] = negated
@@ -326,7 +354,7 @@ class OfflineReasoner(ReasoningModel):
                 ]
             )
         parts["building"] = building
-        total = base + served + held + negated + verb + building
+        total = base + served + set_aside + held + negated + verb + building
         order = [int(i) for i in np.argsort(-total, kind="stable")]
         exp = np.exp((total - total.max()) / TEMPERATURE)
         return ScoreSheet(total, exp / exp.sum(), order, parts, unknown)
