@@ -179,14 +179,39 @@ def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_arou
     assert any("planning around it" in m for m in rig.messages)
 
 
+@pytest.mark.parametrize("look", [True, False])
+def test_the_robot_looks_before_it_turns_into_space_it_has_not_seen(
+    hall, look, monkeypatch
+) -> None:
+    """Beside the robot at the start, out of the camera's view, stands something the map
+    lacks; the way to the goal turns towards it. Driving off at once touches it; looking
+    first sees it and goes round."""
+    if not look:
+        monkeypatch.setattr("nava3_bt.navigation.drive.LOOK_SECONDS", math.inf)
+    start = Pose2D(1.0, 2.0, 0.0)
+    bearing = math.radians(-60.0)
+    truth, _box = _with_box(
+        hall, 1.0 + 0.62 * math.cos(bearing), 2.0 + 0.62 * math.sin(bearing), 0.3
+    )
+    rig = Rig(hall, truth, start=start)
+    status = rig.go((3.0, 0.8), 60.0)
+    if look:
+        assert status == Status.SUCCESS, rig.messages[-5:]
+        assert rig.sim.base.contacts == 0
+        assert "looking where it is about to drive" in rig.messages
+    else:  # the same drive without looking: the test can tell
+        assert rig.sim.base.contacts > 0
+
+
 def test_the_base_brakes_while_a_new_path_is_planned(hall) -> None:
     """A new goal (or a replan) takes the path away until the planner answers: with no path,
     nothing checks the way ahead, so the base must not drive on its last command."""
     rig = Rig(hall)
     rig.drive.start((9.0, 2.0))
-    for _ in range(40):  # two seconds: up to speed
+    for _ in range(160):  # a look round at the start, then up to speed
         rig.drive.poll()
         rig.compute.end_tick()
+        rig.sensing.on_tick(0)
         rig.compute.wait_idle()
         rig.sim.step(0.05)
     assert rig.sim.base.velocity[0] > 0.3
@@ -246,7 +271,7 @@ def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     )
     # One person walks across the robot's way, from the south wall to the north one.
     person = Person(x=4.0, y=0.6, radius=0.225, height=1.7, speed=0.6, path=[(4.0, 3.3)])
-    person.pause_left = 0.0
+    person.pause_left = 3.0  # the robot first looks where it is about to drive
     crowd.people.append(person)
     crowd._new_leg = lambda p: setattr(p, "pause_left", 1e9)  # then stays at the wall
     rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
 import py_trees
 
 from nava3_bt.clock import Clock
@@ -31,6 +32,16 @@ CHECK_STEP = 0.05  # m between footprint checks along the path ahead
 # path is checked from is a few centimetres off the truth.
 AHEAD_MARGIN = 0.06  # less than the planner's safety margin: a path it plans passes
 RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
+# The camera sees only ahead: before the footprint enters space no ray has passed over for
+# this long (beside the robot at the start, on the outside of a turn), the robot turns on
+# the spot to look (a round base sweeps nothing new turning in place).
+ARC_MARGIN = 0.05  # m: the arc a command drives may pass mapped obstacles this close, no closer
+ARC_STEP = 0.1  # s between the poses checked along it
+LOOK_SECONDS = 6.0
+LOOK_PATIENCE = 4.0  # s of looking (turning included) before space it cannot see is trusted
+LOOK_TURN_RATE = 0.8  # rad/s
+LOOK_IN_VIEW = 0.35  # rad off the heading: well inside any depth camera's view
+LOOK_RING = 0.1  # m beyond the footprint left to the layer's memory (see _unlooked_ahead)
 
 
 @dataclass
@@ -59,6 +70,9 @@ class PathDrive:
         self._blocked_since: float | None = None
         self._planned_around = False  # replanned for what lies on the path ahead already
         self._moving_ahead = False  # what lies there moved in (a person)
+        self._looking_since: float | None = None
+        self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
+        self._trust_unlooked_until = -math.inf
         self.base = base
         self.planner = planner
         self.compute = compute
@@ -163,14 +177,43 @@ class PathDrive:
             return DriveOutcome(
                 Status.RUNNING, f"{what}, replanning ({self._replans}/{self.max_replans})"
             )
+        if self.layer is not None and now >= self._trust_unlooked_until:
+            unlooked = self._unlooked_ahead(pose, now)
+            if unlooked is not None:
+                return self._look(unlooked, now)
+        self._looking_since = None
         command = self._follower.command(pose)
-        linear = command.linear
+        linear, angular = command.linear, command.angular
         if ahead is not None and linear > 0.0:
             # Slow down when the first obstacle ahead is within twice the stopping distance.
             linear = min(linear, max(0.1, ahead))
+        if linear > 0.0 and self._arc_meets_the_map(pose, linear, angular, remaining):
+            # The path keeps its distance from what the map has, but the arc driven to rejoin
+            # it need not (after a look round or a stop off the path): turn on the spot first.
+            linear = 0.0
+            angular = math.copysign(self._follower.settings.max_angular / 2.0, angular or 1.0)
         self._speed = abs(linear)
-        self.base.set_velocity(linear, command.angular, command.lateral)
+        self.base.set_velocity(linear, angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
+
+    def _arc_meets_the_map(
+        self, pose: Pose2D, linear: float, angular: float, remaining: float
+    ) -> bool:
+        """Whether the footprint, driving this command for its braking distance plus the stop
+        margin (no farther than the path goes), comes closer to a mapped obstacle than it
+        is now and within ARC_MARGIN of touching it."""
+        grid = self.planner.grid
+        here = grid.clearance_at(pose.x, pose.y)
+        limit = min(here, self.robot_radius + ARC_MARGIN)
+        length = min(remaining, linear**2 / (2.0 * DECELERATION) + STOP_MARGIN)
+        x, y, yaw = pose.x, pose.y, pose.yaw
+        for _ in range(max(1, math.ceil(length / (linear * ARC_STEP)))):
+            yaw += angular * ARC_STEP
+            x += linear * math.cos(yaw) * ARC_STEP
+            y += linear * math.sin(yaw) * ARC_STEP
+            if grid.clearance_at(x, y) < limit:
+                return True
+        return False
 
     def _wait_or_replan(self, now: float) -> DriveOutcome:
         """Something stands on the path ahead: stop, wait a little (people walk on), then
@@ -220,6 +263,56 @@ class PathDrive:
             travelled += length
             previous = point
         return None
+
+    def _unlooked_ahead(self, pose: Pose2D, now: float) -> np.ndarray | None:
+        """Bearings (rad, from the heading) of the space the footprint enters on the path
+        ahead (its stopping distance and more) that no ray has passed over lately; None when
+        all of it was seen."""
+        assert self.layer is not None and self._follower is not None
+        reach = max(0.5, self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN + 0.2)
+        radius = self.robot_radius + AHEAD_MARGIN
+        cells = []
+        travelled, previous = 0.0, (pose.x, pose.y)
+        for point in self._follower.path[self._follower.index :]:
+            if travelled > reach:
+                break
+            travelled += math.dist(previous, point)
+            previous = point
+            cells.append(self.layer.unlooked(point[0], point[1], radius, now, LOOK_SECONDS))
+        found = np.concatenate(cells) if cells else np.zeros((0, 2))
+        # The footprint's own cells are free (the robot stands there), and a ring round it
+        # that only a turn of 90 degrees or more would show is left to the layer's memory.
+        # Behind the robot is what the circles round the path's first points reach back to,
+        # not where it drives.
+        near = np.hypot(found[:, 0] - pose.x, found[:, 1] - pose.y) <= radius + LOOK_RING
+        bearings = np.arctan2(found[:, 1] - pose.y, found[:, 0] - pose.x) - pose.yaw
+        bearings = (bearings + math.pi) % (2.0 * math.pi) - math.pi
+        bearings = bearings[~near & (np.abs(bearings) < math.pi / 2)]
+        return bearings if len(bearings) else None
+
+    def _look(self, bearings: np.ndarray, now: float) -> DriveOutcome:
+        """Turn on the spot towards unseen space until a frame has passed over it; what stays
+        unseen that long (round a corner, behind a mapped edge) is trusted to the map."""
+        if self._looking_since is None:
+            self._looking_since, self._look_side = now, 0.0
+        if now - self._looking_since > LOOK_PATIENCE:
+            self._looking_since = None
+            self._trust_unlooked_until = now + LOOK_SECONDS
+            return DriveOutcome(Status.RUNNING, "could not look ahead, trusting the map")
+        # Frames come while it turns: what enters the view drops out of the unseen space.
+        # Once it lies well inside the view, hold still for the next frame.
+        # It keeps to one side until that side is seen (the farthest cell flips sides as it
+        # turns).
+        outside = bearings[np.abs(bearings) >= LOOK_IN_VIEW]
+        if not np.any(np.sign(outside) == self._look_side):
+            self._look_side = (
+                float(np.sign(outside[np.argmax(np.abs(outside))])) if len(outside) else 0.0
+            )
+        angular = LOOK_TURN_RATE * self._look_side
+        self._speed = 0.0
+        self._last_progress = now  # looking is not stalling
+        self.base.set_velocity(0.0, angular)
+        return DriveOutcome(Status.RUNNING, "looking where it is about to drive")
 
     def cancel(self) -> None:
         if self._plan_call is not None:

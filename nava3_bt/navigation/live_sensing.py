@@ -23,7 +23,7 @@ from nava3_bt.navigation.localisation import (
     Match,
     match_scan,
 )
-from nava3_bt.navigation.obstacle_layer import ObstacleLayer
+from nava3_bt.navigation.obstacle_layer import LayerMarks, ObstacleLayer
 from nava3_bt.workers import WorkerCall, WorkerPool
 
 # 5 Hz at a quarter of the colour resolution (160x120 for a D435i at 640x480): enough to
@@ -36,10 +36,7 @@ DECIMATION = 4
 @dataclass(frozen=True)
 class SensingResult:
     points: DepthPoints
-    marks: tuple[
-        np.ndarray, np.ndarray, np.ndarray
-    ]  # the layer's new marks (computed off the tick,
-    # swapped in on it)
+    marks: LayerMarks  # the layer's new marks (computed off the tick, swapped in on it)
     match: Match | None
     estimate: Pose2D  # the pose the frame was placed with
 

@@ -18,6 +18,28 @@ PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own ob
 
 
 @dataclass(frozen=True)
+class LayerMarks:
+    """The layer's per-cell memory (arrays on the prior grid's lattice), replaced whole."""
+
+    seen_at: np.ndarray  # last time seen occupied (-inf: never)
+    frames: np.ndarray  # frames it was seen occupied in since it was last seen free
+    free_at: np.ndarray  # last time a ray showed its floor free
+    # Last time a ray passed over it from the camera (floor seen or not): nothing tall
+    # stood there then. What the follower may drive into (the camera sees only ahead).
+    looked_at: np.ndarray
+
+    @classmethod
+    def empty(cls, shape: tuple[int, int]) -> LayerMarks:
+        never = np.full(shape, -np.inf, dtype=np.float64)
+        return cls(never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy())
+
+    def copy(self) -> LayerMarks:
+        return LayerMarks(
+            self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy()
+        )
+
+
+@dataclass(frozen=True)
 class LayerSettings:
     size: float = 10.0  # m, side of the rolling window around the robot
     resolution: float = 0.05  # m per cell (the prior map's)
@@ -44,11 +66,7 @@ class ObstacleLayer:
         self.prior = prior
         self.settings = settings or LayerSettings()
         self.frame = prior.frame
-        # Last time each cell of the prior's lattice was seen occupied (-inf: never), and in
-        # how many frames since it was last seen free.
-        self.seen_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
-        self.frames = np.zeros((self.frame.height, self.frame.width), dtype=np.uint8)
-        self.free_at = np.full((self.frame.height, self.frame.width), -np.inf, dtype=np.float64)
+        self.marks = LayerMarks.empty((self.frame.height, self.frame.width))
         self.updates = 0
         # Marks this close to a mapped obstacle are that obstacle seen through a pose error:
         # the prior map has it already, and counting it twice would narrow every door.
@@ -58,18 +76,29 @@ class ObstacleLayer:
     def update(self, points: DepthPoints, now: float) -> None:
         self.swap(self.updated(points, now))
 
-    def swap(self, marks: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+    @property
+    def seen_at(self) -> np.ndarray:
+        return self.marks.seen_at
+
+    @property
+    def frames(self) -> np.ndarray:
+        return self.marks.frames
+
+    @property
+    def free_at(self) -> np.ndarray:
+        return self.marks.free_at
+
+    def swap(self, marks: LayerMarks) -> None:
         """Take the marks `updated` computed (on the tick: readers never see half a frame)."""
-        self.seen_at, self.frames, self.free_at = marks
+        self.marks = marks
         self.updates += 1
 
-    def updated(self, points: DepthPoints, now: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def updated(self, points: DepthPoints, now: float) -> LayerMarks:
         """The marks after one frame, as new arrays (so a worker can compute them while the
         tick keeps reading the old ones): clear along every bearing up to where free space
         ends, then mark the hits."""
-        seen_at = self.seen_at.copy()
-        frames = self.frames.copy()
-        free_at = self.free_at.copy()
+        marks = self.marks.copy()
+        seen_at, frames, free_at = marks.seen_at, marks.frames, marks.free_at
         f = self.frame
         half = self.settings.size / 2.0
         ox, oy = points.origin
@@ -81,25 +110,26 @@ class ObstacleLayer:
             # and a pose estimate a few centimetres off from frame to frame would otherwise
             # clear an obstacle's edge cells every other frame (it would look as if moving).
             fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
-            inside = (steps[None, :] < (lengths[:, None] - 2 * f.resolution)) & (
-                steps[None, :] >= points.free_starts[:, None]
-            )
+            looked = steps[None, :] < (lengths[:, None] - 2 * f.resolution)
+            inside = looked & (steps[None, :] >= points.free_starts[:, None])
             xs = ox + (ends[:, 0:1] - ox) * fractions
             ys = oy + (ends[:, 1:2] - oy) * fractions
+            rows, cols = self._cells(xs[looked], ys[looked])
+            marks.looked_at[rows, cols] = now
             rows, cols = self._cells(xs[inside], ys[inside])
             seen_at[rows, cols] = -np.inf
             frames[rows, cols] = 0
             free_at[rows, cols] = now
         if points.obstacles.size:
             near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
-            marks = points.obstacles[near]
-            rows, cols = self._cells(marks[:, 0], marks[:, 1])
+            hits = points.obstacles[near]
+            rows, cols = self._cells(hits[:, 0], hits[:, 1])
             cells = np.unique(rows * f.width + cols)  # once per frame, however many points
             rows, cols = cells // f.width, cells % f.width
             seen_at[rows, cols] = now
             moved = (now - free_at[rows, cols]) <= self.settings.moved_in
             frames[rows, cols] = np.where(moved, 1, np.minimum(frames[rows, cols], 254) + 1)
-        return seen_at, frames, free_at
+        return marks
 
     def _cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         f = self.frame
@@ -168,6 +198,21 @@ class ObstacleLayer:
         cy = f.origin_y + (rr + rows.start + 0.5) * f.resolution
         nearest = float(np.hypot(cx - x, cy - y).min())
         return nearest if nearest <= reach else math.inf
+
+    def unlooked(self, x: float, y: float, radius: float, now: float, within: float) -> np.ndarray:
+        """Centres (N, 2) of the free cells within `radius` of (x, y) that no ray has passed
+        over for `within` s (what the map has and what is marked are known already)."""
+        rows, cols = self._window(x, y, radius)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
+            return np.zeros((0, 2))
+        stale = (now - self.marks.looked_at[rows, cols]) > within
+        stale &= ~self.near_prior[rows, cols] & ~self._live(now, rows, cols)
+        f = self.frame
+        rr, cc = np.nonzero(stale)
+        cx = f.origin_x + (cc + cols.start + 0.5) * f.resolution
+        cy = f.origin_y + (rr + rows.start + 0.5) * f.resolution
+        inside = np.hypot(cx - x, cy - y) <= radius
+        return np.stack([cx[inside], cy[inside]], axis=1)
 
     def summary(self, now: float) -> dict[str, int]:
         return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}
