@@ -84,7 +84,9 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("data", nargs="*", type=Path)
-    parser.add_argument("--show-misses", action="store_true")
+    parser.add_argument(
+        "--show-misses", action="store_true", help="list the misses (not of a *test* file)"
+    )
     args = parser.parse_args()
     files = args.data or [DATA / name for name in DEFAULT_FILES]
     embedder = shared_embedder()
@@ -101,6 +103,8 @@ def main() -> None:
     }
     seconds, count = 0.0, 0
     for path in files:
+        # The frozen test half is reported, never read for what to change: no misses shown.
+        show_misses = args.show_misses and "test" not in path.stem
         for world, (vocabulary, regions, reasoner) in worlds.items():
             rows = [r for r in load_rows(path) if r.get("world", "ai2thor") == world]
             if not rows:
@@ -115,7 +119,7 @@ def main() -> None:
                 count += 1
                 ranked = [name for name, _ in goal.candidates] or [goal.target_object]
                 ours.add(ranked, row["answers"])
-                if args.show_misses and not correct(ranked[0], row["answers"]):
+                if show_misses and not correct(ranked[0], row["answers"]):
                     print(
                         f"  miss [{row.get('kind', '')}] {row['instruction']!r} -> {ranked[:3]}"
                         f" (want {row['answers']})"
