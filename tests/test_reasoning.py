@@ -141,9 +141,9 @@ def test_in_distribution_regression_set() -> None:
 @pytest.mark.parametrize(
     ("data", "floors"),
     [
-        # Measured 0.797 / 0.905 (dev) and 0.720 / 0.824 (frozen test); floors a little below.
-        ("demand_ood_dev.jsonl", {"ai2thor": 0.76, "office": 0.87}),
-        ("demand_ood_test.jsonl", {"ai2thor": 0.69, "office": 0.79}),
+        # Measured 0.813 / 0.905 (dev) and 0.737 / 0.838 (frozen test); floors a little below.
+        ("demand_ood_dev.jsonl", {"ai2thor": 0.78, "office": 0.87}),
+        ("demand_ood_test.jsonl", {"ai2thor": 0.71, "office": 0.80}),
     ],
 )
 def test_out_of_distribution_sets_beat_the_naive_baseline(data: str, floors: dict) -> None:
