@@ -35,9 +35,9 @@ RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
 # The camera sees only ahead: before the footprint enters space no ray has passed over for
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
-ARC_MARGIN = 0.05  # m: the arc a command drives may pass mapped obstacles this close, no closer
+ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
 ARC_STEP = 0.1  # s between the poses checked along it
-LOOK_SECONDS = 6.0
+LOOK_SECONDS = 10.0
 LOOK_PATIENCE = 4.0  # s of looking (turning included) before space it cannot see is trusted
 LOOK_TURN_RATE = 0.8  # rad/s
 LOOK_IN_VIEW = 0.35  # rad off the heading: well inside any depth camera's view
@@ -187,31 +187,41 @@ class PathDrive:
         if ahead is not None and linear > 0.0:
             # Slow down when the first obstacle ahead is within twice the stopping distance.
             linear = min(linear, max(0.1, ahead))
-        if linear > 0.0 and self._arc_meets_the_map(pose, linear, angular, remaining):
-            # The path keeps its distance from what the map has, but the arc driven to rejoin
-            # it need not (after a look round or a stop off the path): turn on the spot first.
+        if linear > 0.0 and self._arc_meets_something(pose, linear, angular, remaining, now):
+            # The path keeps its distance from what the map and the layer have, but the arc
+            # driven to rejoin it need not (after a look round, a stop, a pose correction):
+            # turn on the spot first.
             linear = 0.0
             angular = math.copysign(self._follower.settings.max_angular / 2.0, angular or 1.0)
         self._speed = abs(linear)
         self.base.set_velocity(linear, angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
 
-    def _arc_meets_the_map(
-        self, pose: Pose2D, linear: float, angular: float, remaining: float
+    def _arc_meets_something(
+        self, pose: Pose2D, linear: float, angular: float, remaining: float, now: float
     ) -> bool:
-        """Whether the footprint, driving this command for its braking distance plus the stop
-        margin (no farther than the path goes), comes closer to a mapped obstacle than it
-        is now and within ARC_MARGIN of touching it."""
-        grid = self.planner.grid
-        here = grid.clearance_at(pose.x, pose.y)
-        limit = min(here, self.robot_radius + ARC_MARGIN)
-        length = min(remaining, linear**2 / (2.0 * DECELERATION) + STOP_MARGIN)
+        """Whether the footprint, driving this command for its braking distance (no farther
+        than the path goes), comes closer to a mapped obstacle or a live mark (those by
+        the map's obstacles included) than it is now and within ARC_MARGIN of touching it.
+        Only that far: the follower steers anew every tick, and a constant arc carried
+        farther curls into walls it never drives to."""
+        reach = self.robot_radius + ARC_MARGIN
+
+        def clearance(x: float, y: float) -> float:
+            mapped = self.planner.grid.clearance_at(x, y)
+            if self.layer is None:
+                return mapped
+            return min(mapped, self.layer.clearance(x, y, reach, now, near_map=True))
+
+        here = clearance(pose.x, pose.y)
+        limit = min(here, reach)
+        length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
         x, y, yaw = pose.x, pose.y, pose.yaw
         for _ in range(max(1, math.ceil(length / (linear * ARC_STEP)))):
             yaw += angular * ARC_STEP
             x += linear * math.cos(yaw) * ARC_STEP
             y += linear * math.sin(yaw) * ARC_STEP
-            if grid.clearance_at(x, y) < limit:
+            if clearance(x, y) < limit:
                 return True
         return False
 

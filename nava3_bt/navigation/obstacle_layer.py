@@ -183,13 +183,19 @@ class ObstacleLayer:
         moved = (now - self.free_at[rows, cols]) <= self.settings.moved_in
         return bool((self._live(now, rows, cols) & moved & ~self.near_prior[rows, cols]).any())
 
-    def clearance(self, x: float, y: float, reach: float, now: float) -> float:
+    def clearance(
+        self, x: float, y: float, reach: float, now: float, *, near_map: bool = False
+    ) -> float:
         """Distance from (x, y) to the nearest live mark, looked for within `reach` (inf
-        when none is that close)."""
+        when none is that close). `near_map`: marks by mapped obstacles count too (moved
+        furniture, a wall seen through a pose error: where the robot stands, they are
+        where the camera saw them)."""
         rows, cols = self._window(x, y, reach)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return math.inf
-        window = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
+        window = self._live(now, rows, cols)
+        if not near_map:
+            window &= ~self.near_prior[rows, cols]
         if not window.any():
             return math.inf
         f = self.frame
