@@ -115,7 +115,9 @@ class MissionConfig:
         check_run_values(self.rate_hz, self.settings)
 
     def build_reasoner(self) -> ReasoningModel:
-        return build_reasoner(self.reasoner, self.models, shared_embedder)
+        reasoner = build_reasoner(self.reasoner, self.models, shared_embedder)
+        reasoner.prepare()
+        return reasoner
 
 
 @dataclass(frozen=True)

@@ -96,6 +96,10 @@ class ReasoningModel(abc.ABC):
         """This backend built from its models-file section (`options`, checked)."""
         raise NotImplementedError(f"{cls.__name__} is not configured from a models file")
 
+    def prepare(self) -> None:  # noqa: B027 (an optional hook: most backends load nothing)
+        """Load now what the first call would load. Called before any driver opens: loading
+        holds the interpreter in long stretches and would starve a driver's command stream."""
+
     @abc.abstractmethod
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None

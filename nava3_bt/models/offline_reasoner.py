@@ -19,7 +19,7 @@ from importlib import resources
 
 import numpy as np
 
-from nava3_bt.models.instruction_parse import parse_instruction
+from nava3_bt.models.instruction_parse import parse_instruction, parser_available
 from nava3_bt.models.instruction_roles import (
     HELD_DETERMINERS,
     Roles,
@@ -175,6 +175,12 @@ class OfflineReasoner(ReasoningModel):
         self._text_matrix: np.ndarray | None = None  # every candidate text, embedded once
         self._text_owner = np.zeros(0, dtype=int)
         self._description_matrix: np.ndarray | None = None
+
+    def prepare(self) -> None:
+        parser_available()
+        if self.embedder is not None:
+            self._described("")
+            self._semantic("")
 
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
