@@ -131,6 +131,13 @@ class Rig:
 
     def go(self, goal: tuple[float, float], seconds: float, watch=None) -> Status:
         self.drive.start(goal)
+        status = self.drive_for(seconds, watch)
+        self.compute.shutdown()
+        return status
+
+    def drive_for(self, seconds: float, watch=None, until: str | None = None) -> Status:
+        """Poll the drive as the tick would, until it ends, `seconds` pass or it reports
+        `until`."""
         status = Status.RUNNING
         for _ in range(int(seconds / 0.05)):
             outcome = self.drive.poll()  # the tick
@@ -141,10 +148,9 @@ class Rig:
                 watch()
             self.compute.wait_idle()
             status = outcome.status
-            if status != Status.RUNNING:
+            if status != Status.RUNNING or outcome.reason == until:
                 break
             self.sim.step(0.05)
-        self.compute.shutdown()
         return status
 
 
@@ -201,6 +207,31 @@ def test_the_robot_looks_before_it_turns_into_space_it_has_not_seen(
         assert "looking where it is about to drive" in rig.messages
     else:  # the same drive without looking: the test can tell
         assert rig.sim.base.contacts > 0
+
+
+def test_a_drive_cancelled_mid_look_looks_anew_when_it_starts_again(hall) -> None:
+    """A leaf halted while the robot looked round (a retry, a pre-empting guard) starts its
+    next drive with nothing remembered: it does not give up looking at once and drive
+    into space it never saw."""
+    start = Pose2D(1.0, 2.0, 0.0)
+    bearing = math.radians(-60.0)
+    truth, _box = _with_box(
+        hall, 1.0 + 0.62 * math.cos(bearing), 2.0 + 0.62 * math.sin(bearing), 0.3
+    )
+    rig = Rig(hall, truth, start=start)
+    looking = "looking where it is about to drive"
+    rig.drive.start((3.0, 0.8))
+    rig.drive_for(10.0, until=looking)
+    assert rig.messages[-1] == looking
+    rig.drive.cancel()
+    rig.sim.step(5.0)  # longer than the drive's patience with looking
+    rig.messages.clear()
+    rig.drive.start((3.0, 0.8))
+    status = rig.drive_for(60.0)
+    rig.compute.shutdown()
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert not any(m.startswith("could not look") for m in rig.messages[:40])
 
 
 def test_the_base_brakes_while_a_new_path_is_planned(hall) -> None:

@@ -67,12 +67,7 @@ class PathDrive:
         self.layer = layer
         self.robot_radius = robot_radius
         self._speed = 0.0
-        self._blocked_since: float | None = None
-        self._planned_around = False  # replanned for what lies on the path ahead already
-        self._moving_ahead = False  # what lies there moved in (a person)
-        self._looking_since: float | None = None
-        self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
-        self._trust_unlooked_until = -math.inf
+        self._forget_checks()
         self.base = base
         self.planner = planner
         self.compute = compute
@@ -88,8 +83,18 @@ class PathDrive:
     def start(self, goal: Point2) -> None:
         self.goal = goal
         self._replans = 0
-        self._blocked_since, self._planned_around = None, False
+        self._forget_checks()
         self._request_plan()
+
+    def _forget_checks(self) -> None:
+        """What the checks remember of the last goal: a new goal (a retry from another side,
+        a leaf halted mid-look) must look anew, never trust space the last one gave up on."""
+        self._blocked_since: float | None = None
+        self._planned_around = False  # replanned for what lies on the path ahead already
+        self._moving_ahead = False  # what lies there moved in (a person)
+        self._looking_since: float | None = None
+        self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
+        self._trust_unlooked_until = -math.inf
 
     def _request_plan(self) -> None:
         pose = self.base.pose()
@@ -329,7 +334,7 @@ class PathDrive:
             self._plan_call.cancel()
             self._plan_call = None
         self._follower = None
-        self._blocked_since = None
+        self._forget_checks()
         self.base.stop()
 
 
