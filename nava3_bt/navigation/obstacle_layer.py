@@ -76,18 +76,6 @@ class ObstacleLayer:
     def update(self, points: DepthPoints, now: float) -> None:
         self.swap(self.updated(points, now))
 
-    @property
-    def seen_at(self) -> np.ndarray:
-        return self.marks.seen_at
-
-    @property
-    def frames(self) -> np.ndarray:
-        return self.marks.frames
-
-    @property
-    def free_at(self) -> np.ndarray:
-        return self.marks.free_at
-
     def swap(self, marks: LayerMarks) -> None:
         """Take the marks `updated` computed (on the tick: readers never see half a frame)."""
         self.marks = marks
@@ -142,16 +130,16 @@ class ObstacleLayer:
         """Cells whose mark still holds: seen recently, or standing and seen within the
         static memory."""
         rows, cols = rows or slice(None), cols or slice(None)
-        age = now - self.seen_at[rows, cols]
+        age = now - self.marks.seen_at[rows, cols]
         s = self.settings
         return (age <= s.decay) | (
-            (self.frames[rows, cols] >= s.static_frames) & (age <= s.static_decay)
+            (self.marks.frames[rows, cols] >= s.static_frames) & (age <= s.static_decay)
         )
 
     def marked(self, now: float, within: float | None = None) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
         already has."""
-        live = self._live(now) if within is None else (now - self.seen_at) <= within
+        live = self._live(now) if within is None else (now - self.marks.seen_at) <= within
         return live & ~self.near_prior
 
     def fused(self, now: float, within: float | None = None, unseen: bool = True) -> OccupancyGrid:
@@ -176,11 +164,20 @@ class ObstacleLayer:
             slice(max(0, col - cells), min(f.width, col + cells + 1)),
         )
 
+    def _centres(self, mask: np.ndarray, rows: slice, cols: slice) -> tuple[np.ndarray, np.ndarray]:
+        """Map coordinates of the centres of the cells set in `mask`, a window of the grid."""
+        f = self.frame
+        rr, cc = np.nonzero(mask)
+        return (
+            f.origin_x + (cc + cols.start + 0.5) * f.resolution,
+            f.origin_y + (rr + rows.start + 0.5) * f.resolution,
+        )
+
     def moving_near(self, x: float, y: float, radius: float, now: float) -> bool:
         """Whether a live mark within `radius` of (x, y) lies on floor seen free moments
         before (something that moved there: wait for it rather than plan around it)."""
         rows, cols = self._window(x, y, radius)
-        moved = (now - self.free_at[rows, cols]) <= self.settings.moved_in
+        moved = (now - self.marks.free_at[rows, cols]) <= self.settings.moved_in
         return bool((self._live(now, rows, cols) & moved & ~self.near_prior[rows, cols]).any())
 
     def clearance(
@@ -198,10 +195,7 @@ class ObstacleLayer:
             window &= ~self.near_prior[rows, cols]
         if not window.any():
             return math.inf
-        f = self.frame
-        rr, cc = np.nonzero(window)
-        cx = f.origin_x + (cc + cols.start + 0.5) * f.resolution
-        cy = f.origin_y + (rr + rows.start + 0.5) * f.resolution
+        cx, cy = self._centres(window, rows, cols)
         nearest = float(np.hypot(cx - x, cy - y).min())
         return nearest if nearest <= reach else math.inf
 
@@ -213,10 +207,7 @@ class ObstacleLayer:
             return np.zeros((0, 2))
         stale = (now - self.marks.looked_at[rows, cols]) > within
         stale &= ~self.near_prior[rows, cols] & ~self._live(now, rows, cols)
-        f = self.frame
-        rr, cc = np.nonzero(stale)
-        cx = f.origin_x + (cc + cols.start + 0.5) * f.resolution
-        cy = f.origin_y + (rr + rows.start + 0.5) * f.resolution
+        cx, cy = self._centres(stale, rows, cols)
         inside = np.hypot(cx - x, cy - y) <= radius
         return np.stack([cx[inside], cy[inside]], axis=1)
 
