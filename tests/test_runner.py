@@ -84,12 +84,19 @@ def test_sigterm_ends_a_mission_with_the_base_stopped() -> None:
             "--model-latency",
             "60",
             "--json",
+            "--view",
+            "log",
         ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    time.sleep(15.0)  # set-up loads the world and the embedding model, then ReasonGoal waits
+    # Set-up loads the world and the models (a machine-dependent while); then ReasonGoal
+    # waits out the model latency: that is when the signal comes.
+    assert process.stdout is not None
+    for line in process.stdout:
+        if "ReasonGoal" in line:
+            break
     process.send_signal(signal.SIGTERM)
     out, err = process.communicate(timeout=30)
     assert process.returncode == 143, err  # 128 + SIGTERM: interrupted, not a failed mission
