@@ -6,6 +6,7 @@ when the base is blocked; `cancel()` stops the base. Leaves own one PathDrive ea
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -257,27 +258,49 @@ class PathDrive:
         stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
         horizon = 2.0 * stopping + 0.3
         need = self.robot_radius + AHEAD_MARGIN
+        # The layer is read once, round the robot, for every point checked (a tick checks
+        # dozens).
+        marks = self.layer.marks_near(pose.x, pose.y, horizon + need, now)
+        if not len(marks):
+            return None
+        points, along = self._samples_ahead(pose, horizon)
+        if not len(points):
+            return None
         # Where the robot already stands closer than the margin (it stopped by something,
         # or a mark appeared beside it), the path may lead away or past, never closer.
-        here = self.layer.clearance(pose.x, pose.y, need, now)
+        here = float(np.hypot(marks[:, 0] - pose.x, marks[:, 1] - pose.y).min())
+        here = here if here <= need else math.inf
         allowed = min(need, max(self.robot_radius + 0.02, here - 0.02))
-        travelled = 0.0
-        previous = (pose.x, pose.y)
-        for point in self._follower.path[self._follower.index :]:
-            length = math.dist(previous, point)
+        distances = np.hypot(
+            points[:, None, 0] - marks[None, :, 0], points[:, None, 1] - marks[None, :, 1]
+        ).min(axis=1)
+        blocked = np.flatnonzero(distances < allowed)
+        if not len(blocked):
+            return None
+        x, y = points[blocked[0]]
+        self._moving_ahead = self.layer.moving_near(float(x), float(y), need, now)
+        return float(along[blocked[0]]) - stopping
+
+    def _samples_ahead(self, pose: Pose2D, horizon: float) -> tuple[np.ndarray, np.ndarray]:
+        """Points on the path ahead, at most CHECK_STEP apart, up to `horizon` along it from
+        the robot, and how far along each lies."""
+        assert self._follower is not None
+        corners = np.array([(pose.x, pose.y), *self._follower.path[self._follower.index :]])
+        points, along, travelled = [], [], 0.0
+        for start, end in itertools.pairwise(corners):
+            length = float(math.dist(start, end))
             steps = max(1, math.ceil(length / CHECK_STEP))
-            for k in range(1, steps + 1):
-                x = previous[0] + (point[0] - previous[0]) * k / steps
-                y = previous[1] + (point[1] - previous[1]) * k / steps
-                along = travelled + length * k / steps
-                if along > horizon:
-                    return None
-                if self.layer.clearance(x, y, need, now) < allowed:
-                    self._moving_ahead = self.layer.moving_near(x, y, need, now)
-                    return along - stopping
+            fractions = np.arange(1, steps + 1) / steps
+            points.append(start + (end - start) * fractions[:, None])
+            along.append(travelled + length * fractions)
             travelled += length
-            previous = point
-        return None
+            if travelled > horizon:
+                break
+        if not points:
+            return np.zeros((0, 2)), np.zeros(0)
+        points_ahead, along_ahead = np.concatenate(points), np.concatenate(along)
+        keep = along_ahead <= horizon
+        return points_ahead[keep], along_ahead[keep]
 
     def _unlooked_ahead(self, pose: Pose2D, now: float) -> np.ndarray | None:
         """Bearings (rad, from the heading) of the space the footprint enters on the path

@@ -199,6 +199,20 @@ class ObstacleLayer:
         nearest = float(np.hypot(cx - x, cy - y).min())
         return nearest if nearest <= reach else math.inf
 
+    def marks_near(
+        self, x: float, y: float, reach: float, now: float, *, near_map: bool = False
+    ) -> np.ndarray:
+        """Centres (N, 2) of the live marks within the square of half-side `reach` round
+        (x, y): one read of the layer for many distance checks (the path ahead, each tick).
+        `near_map` as in `clearance`."""
+        rows, cols = self._window(x, y, reach)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
+            return np.zeros((0, 2))
+        window = self._live(now, rows, cols)
+        if not near_map:
+            window &= ~self.near_prior[rows, cols]
+        return np.stack(self._centres(window, rows, cols), axis=1)
+
     def unlooked(self, x: float, y: float, radius: float, now: float, within: float) -> np.ndarray:
         """Centres (N, 2) of the free cells within `radius` of (x, y) that no ray has passed
         over for `within` s (what the map has and what is marked are known already)."""
