@@ -116,11 +116,16 @@ def _rebuilt(config: SimMissionConfig, navigation) -> SimMission:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=100)
-    parser.add_argument("--missions", type=int, default=2)
+    parser.add_argument("--frames", type=int, default=100, help="depth frames timed (>= 1)")
+    parser.add_argument(
+        "--missions", type=int, default=2, help="office missions per variant (0: none)"
+    )
     args = parser.parse_args()
+    if args.frames < 1 or args.missions < 0:
+        parser.error("--frames must be >= 1 and --missions >= 0")
     per_frame(args.frames)
-    missions(args.missions)
+    if args.missions:
+        missions(args.missions)
 
 
 if __name__ == "__main__":

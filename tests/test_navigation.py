@@ -302,7 +302,7 @@ def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     )
     # One person walks across the robot's way, from the south wall to the north one.
     person = Person(x=4.0, y=0.6, radius=0.225, height=1.7, speed=0.6, path=[(4.0, 3.3)])
-    person.pause_left = 3.0  # the robot first looks where it is about to drive
+    person.pause_left = 6.0  # crosses when the robot, after its first look round, is near
     crowd.people.append(person)
     crowd._new_leg = lambda p: setattr(p, "pause_left", 1e9)  # then stays at the wall
     rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)
@@ -311,6 +311,28 @@ def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     assert rig.sim.base.contacts == 0
     assert "obstacle ahead, waiting" in rig.messages
     assert rig.sim.base.true_pose().x > 7.5
+
+
+def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(hall) -> None:
+    """Near the robot the camera does not see the floor, but its rays pass over everything
+    standing taller than its lowest ray: a mark that tall which no ray hits (a box's image
+    from another pose error, a person gone) is cleared, a low one there is kept (a low box
+    beside the robot is below every ray)."""
+    start = Pose2D(1.0, 2.0, 0.0)
+    sim = Simulator(hall, start=start, robot=RobotSpec(radius=0.3))
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    marks = layer.marks
+    cells = {}
+    for name, (x, top) in {"tall": (1.9, 0.9), "low": (1.6, 0.15)}.items():
+        row, col = layer.frame.cell_of(x, start.y)
+        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 1.0, 5, top
+        cells[name] = (row, col)
+    frame = sim.camera.capture_depth(4)
+    points = depth_points(frame, start, band=layer.settings.band)
+    layer.update(points, now=2.0)
+    live = layer._live(2.0)
+    assert not live[cells["tall"]]  # 0.9 m ahead, 0.9 m tall: the rays would have hit it
+    assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
 
 
 def _matched(world, true: Pose2D, believed: Pose2D):

@@ -21,6 +21,11 @@ class DepthPoints:
     free_ends: np.ndarray  # (M, 2) per bearing, where the observed free space ends...
     free_starts: np.ndarray  # (M,) ...and from how far (m): nearer, the floor is not seen
     scan: np.ndarray  # (K, 2) per image column the nearest band hit: a virtual laser scan
+    obstacle_heights: np.ndarray  # (N,) the height of each hit above the floor
+    # Nearer than the floor seen, a bearing's rays still cover every height above a line
+    # falling from the camera: at planar distance s, heights >= camera_height + s * slope.
+    camera_height: float
+    low_slopes: np.ndarray  # (M,) per bearing, the slope of its lowest ray (< 0: downwards)
 
 
 def depth_points(
@@ -71,10 +76,18 @@ def depth_points(
     # a low box there says nothing about the box. Clearing starts at the nearest floor seen.
     nearest_floor = np.where(floor, planar, np.inf).min(axis=0)
     free_starts = np.where(np.isfinite(nearest_floor), nearest_floor, np.inf)[has_hit | has_floor]
+    camera_height = float(transform[2, 3])
+    # The image's bottom row holds each column's lowest ray (its direction does not depend
+    # on the depth read there).
+    bottom = world[-1, :, 2] - camera_height
+    slopes = bottom / np.maximum(planar[-1], 1e-6)
     return DepthPoints(
         origin=(float(origin[0]), float(origin[1])),
         obstacles=obstacles,
         free_ends=free_ends,
         free_starts=free_starts,
         scan=scan,
+        obstacle_heights=height[hit],
+        camera_height=camera_height,
+        low_slopes=slopes[has_hit | has_floor],
     )

@@ -15,6 +15,10 @@ from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
 PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own obstacle
+# m: a mark whose top stands this far above the lowest ray passing over it, short of that
+# ray's hit, would have been hit: it is not there (seen from elsewhere through another
+# pose error, or gone).
+SEEN_THROUGH = 0.05
 
 
 @dataclass(frozen=True)
@@ -27,16 +31,21 @@ class LayerMarks:
     # Last time a ray passed over it from the camera (floor seen or not): nothing tall
     # stood there then. What the follower may drive into (the camera sees only ahead).
     looked_at: np.ndarray
+    top: np.ndarray  # the highest hit in it since it was last seen free (m; -inf: none)
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
         never = np.full(shape, -np.inf, dtype=np.float64)
-        return cls(never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy())
+        return cls(
+            never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
+            np.full(shape, -np.inf, dtype=np.float32),
+        )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
-            self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy()
-        )
+            self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
+            self.top.copy(),
+        )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -102,29 +111,65 @@ class ObstacleLayer:
             inside = looked & (steps[None, :] >= points.free_starts[:, None])
             xs = ox + (ends[:, 0:1] - ox) * fractions
             ys = oy + (ends[:, 1:2] - oy) * fractions
-            rows, cols = self._cells(xs[looked], ys[looked])
+            rows, cols, ok = self._cells_in_grid(xs[looked], ys[looked])
             marks.looked_at[rows, cols] = now
-            rows, cols = self._cells(xs[inside], ys[inside])
-            seen_at[rows, cols] = -np.inf
-            frames[rows, cols] = 0
+            floor_seen = inside[looked][ok]
+            # Nearer than the floor seen, a mark is cleared only if it stands tall enough
+            # for the rays passing over it to have hit it (a low box beside the robot
+            # stays; a box's image from another pose error, or a person gone, does not).
+            lowest = points.camera_height + steps[None, :] * points.low_slopes[:, None]
+            contradicted = ~floor_seen & (
+                marks.top[rows, cols] >= lowest[looked][ok] + SEEN_THROUGH
+            )
+            self._clear(marks, rows[contradicted], cols[contradicted])
+            rows, cols = rows[floor_seen], cols[floor_seen]
+            self._clear(marks, rows, cols)
             free_at[rows, cols] = now
         if points.obstacles.size:
             near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
             hits = points.obstacles[near]
-            rows, cols = self._cells(hits[:, 0], hits[:, 1])
-            cells = np.unique(rows * f.width + cols)  # once per frame, however many points
-            rows, cols = cells // f.width, cells % f.width
+            rows, cols, ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
+            # Once per cell however many points hit it, with the highest of them.
+            flat = rows * f.width + cols
+            order = np.argsort(flat, kind="stable")
+            flat = flat[order]
+            first = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
+            highest = np.maximum.reduceat(points.obstacle_heights[near][ok][order], first)
+            rows, cols = flat[first] // f.width, flat[first] % f.width
+            # A mark that had lapsed starts its height afresh (a low box where a person
+            # once stood must not count as tall).
+            age = now - seen_at[rows, cols]
+            lapsed = (age > self.settings.decay) & (
+                (frames[rows, cols] < self.settings.static_frames)
+                | (age > self.settings.static_decay)
+            )
+            marks.top[rows, cols] = np.maximum(
+                np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
+            )
             seen_at[rows, cols] = now
             moved = (now - free_at[rows, cols]) <= self.settings.moved_in
             frames[rows, cols] = np.where(moved, 1, np.minimum(frames[rows, cols], 254) + 1)
         return marks
 
+    @staticmethod
+    def _clear(marks: LayerMarks, rows: np.ndarray, cols: np.ndarray) -> None:
+        marks.seen_at[rows, cols] = -np.inf
+        marks.frames[rows, cols] = 0
+        marks.top[rows, cols] = -np.inf
+
     def _cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rows, cols, _ = self._cells_in_grid(xs, ys)
+        return rows, cols
+
+    def _cells_in_grid(
+        self, xs: np.ndarray, ys: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The cells of the points that fall in the grid, and which points those are."""
         f = self.frame
         cols = np.floor((xs - f.origin_x) / f.resolution).astype(np.int64)
         rows = np.floor((ys - f.origin_y) / f.resolution).astype(np.int64)
         ok = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
-        return rows[ok], cols[ok]
+        return rows[ok], cols[ok], ok
 
     def _live(self, now: float, rows: slice | None = None, cols: slice | None = None) -> np.ndarray:
         """Cells whose mark still holds: seen recently, or standing and seen within the
