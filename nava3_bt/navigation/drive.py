@@ -95,6 +95,7 @@ class PathDrive:
         self._moving_ahead = False  # what lies there moved in (a person)
         self._looking_since: float | None = None
         self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
+        self._look_speed = 0.0  # the speed it was driving at when it began to look
         self._trust_unlooked_until = -math.inf
 
     def _request_plan(self) -> None:
@@ -187,7 +188,7 @@ class PathDrive:
             unlooked = self._unlooked_ahead(pose, now)
             if unlooked is not None:
                 return self._look(unlooked, now)
-        self._looking_since = None
+        self._looking_since, self._look_speed = None, 0.0
         command = self._follower.command(pose)
         linear, angular = command.linear, command.angular
         if ahead is not None and linear > 0.0:
@@ -307,7 +308,11 @@ class PathDrive:
         ahead (its stopping distance and more) that no ray has passed over lately; None when
         all of it was seen."""
         assert self.layer is not None and self._follower is not None
-        reach = max(0.5, self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN + 0.2)
+        # Looking stops the robot: the space to have seen is that of the speed it drove at
+        # (with the stopped robot's shorter reach it would drive on, look again, and so on
+        # every other tick).
+        speed = max(self._speed, self._look_speed)
+        reach = max(0.5, speed**2 / (2.0 * DECELERATION) + STOP_MARGIN + 0.2)
         radius = self.robot_radius + AHEAD_MARGIN
         cells = []
         travelled, previous = 0.0, (pose.x, pose.y)
@@ -333,6 +338,7 @@ class PathDrive:
         unseen that long (round a corner, behind a mapped edge) is trusted to the map."""
         if self._looking_since is None:
             self._looking_since, self._look_side = now, 0.0
+            self._look_speed = self._speed
         if now - self._looking_since > LOOK_PATIENCE:
             self._looking_since = None
             self._trust_unlooked_until = now + LOOK_SECONDS
