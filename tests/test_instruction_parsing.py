@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from nava3_bt.mission.assembly import MissionConfig
+from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.models import instruction_parse
 from nava3_bt.models.instruction_text import spatial_qualifier
 from nava3_bt.models.interfaces import RegionOption
@@ -42,10 +42,17 @@ def test_the_mission_reasoner_has_loaded_everything_before_a_driver_opens() -> N
     # Loading the parser holds the interpreter for 0.3 s and more: done in the first
     # reasoning step, it starved the CAN driver's feedback and the mission failed as "stale".
     instruction_parse._shared_parser.cache_clear()
-    reasoner = MissionConfig(instruction="I want a cup of coffee").build_reasoner()
-    assert instruction_parse._shared_parser.cache_info().currsize == 1
-    assert isinstance(reasoner, OfflineReasoner)
-    assert reasoner._text_matrix is not None and reasoner._description_matrix is not None
+    mission = SimMission(
+        SimMissionConfig(world="office", instruction="I want a cup of coffee", robot="realman-can")
+    )
+    try:
+        assert mission.peer_robot is not None  # the CAN driver streams in real time
+        assert instruction_parse._shared_parser.cache_info().currsize == 1
+        reasoner = mission.context.reasoner
+        assert isinstance(reasoner, OfflineReasoner)
+        assert reasoner._text_matrix is not None and reasoner._description_matrix is not None
+    finally:
+        mission.close()
 
 
 def test_turn_on_the_tv_keeps_the_tv_in_the_instruction() -> None:

@@ -114,9 +114,13 @@ class MissionConfig:
             )
         check_run_values(self.rate_hz, self.settings)
 
-    def build_reasoner(self) -> ReasoningModel:
+    def build_reasoner(self, *, real_time: bool) -> ReasoningModel:
+        """`real_time`: a driver will stream commands beside the mission, so everything the
+        reasoner would load on its first call is loaded now (`ReasoningModel.prepare`); in
+        lock-step simulation it loads when first asked (a bench worker may never ask)."""
         reasoner = build_reasoner(self.reasoner, self.models, shared_embedder)
-        reasoner.prepare()
+        if real_time:
+            reasoner.prepare()
         return reasoner
 
 

@@ -68,7 +68,7 @@ class RobotMission(Mission):
 
         # The pointer first: it is quick to refuse, the reasoner may load a model first.
         pointer = pointer or build_pointer(config.pointer, config.models, no_sim_pointer)
-        reasoner = config.build_reasoner()
+        reasoner = config.build_reasoner(real_time=True)
         planner = GridPlanner(
             bundle.grid, PlannerSettings(robot_radius=self.profile.footprint_radius)
         )

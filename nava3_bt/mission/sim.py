@@ -110,7 +110,7 @@ class SimMission(Mission):
         self.stale = None
         self.sim = self._simulator(config, world_map, start)
         self.world = self.sim.world
-        reasoner = config.build_reasoner()
+        reasoner = config.build_reasoner(real_time=self.profile.driver != "sim")
         pointer = build_pointer(
             config.pointer,
             config.models,
