@@ -138,11 +138,7 @@ class ObstacleLayer:
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
-            age = now - seen_at[rows, cols]
-            lapsed = (age > self.settings.decay) & (
-                (frames[rows, cols] < self.settings.static_frames)
-                | (age > self.settings.static_decay)
-            )
+            lapsed = ~self._holds(seen_at[rows, cols], frames[rows, cols], now)
             marks.top[rows, cols] = np.maximum(
                 np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
             )
@@ -156,10 +152,6 @@ class ObstacleLayer:
         marks.seen_at[rows, cols] = -np.inf
         marks.frames[rows, cols] = 0
         marks.top[rows, cols] = -np.inf
-
-    def _cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        rows, cols, _ = self._cells_in_grid(xs, ys)
-        return rows, cols
 
     def _cells_in_grid(
         self, xs: np.ndarray, ys: np.ndarray
@@ -175,11 +167,13 @@ class ObstacleLayer:
         """Cells whose mark still holds: seen recently, or standing and seen within the
         static memory."""
         rows, cols = rows or slice(None), cols or slice(None)
-        age = now - self.marks.seen_at[rows, cols]
+        return self._holds(self.marks.seen_at[rows, cols], self.marks.frames[rows, cols], now)
+
+    def _holds(self, seen_at: np.ndarray, frames: np.ndarray, now: float) -> np.ndarray:
+        """Whether marks last seen at `seen_at` in `frames` frames still hold at `now`."""
+        age = now - seen_at
         s = self.settings
-        return (age <= s.decay) | (
-            (self.marks.frames[rows, cols] >= s.static_frames) & (age <= s.static_decay)
-        )
+        return (age <= s.decay) | ((frames >= s.static_frames) & (age <= s.static_decay))
 
     def marked(self, now: float, within: float | None = None) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
