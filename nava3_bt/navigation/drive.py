@@ -286,9 +286,12 @@ class PathDrive:
         """Points on the path ahead, at most CHECK_STEP apart, up to `horizon` along it from
         the robot, and how far along each lies."""
         assert self._follower is not None
-        corners = np.array([(pose.x, pose.y), *self._follower.path[self._follower.index :]])
+        follower = self._follower
+        # Only the corners within reach are taken (a path has hundreds, a tick needs few).
+        ahead = itertools.islice(follower.path, follower.index, None)
+        corners = itertools.chain([(pose.x, pose.y)], ahead)
         points, along, travelled = [], [], 0.0
-        for start, end in itertools.pairwise(corners):
+        for start, end in itertools.pairwise(np.asarray(c, dtype=float) for c in corners):
             length = float(math.dist(start, end))
             steps = max(1, math.ceil(length / CHECK_STEP))
             fractions = np.arange(1, steps + 1) / steps
@@ -314,15 +317,26 @@ class PathDrive:
         speed = max(self._speed, self._look_speed)
         reach = max(0.5, speed**2 / (2.0 * DECELERATION) + STOP_MARGIN + 0.2)
         radius = self.robot_radius + AHEAD_MARGIN
-        cells = []
+        entered = []
         travelled, previous = 0.0, (pose.x, pose.y)
-        for point in self._follower.path[self._follower.index :]:
+        for point in itertools.islice(self._follower.path, self._follower.index, None):
             if travelled > reach:
                 break
             travelled += math.dist(previous, point)
             previous = point
-            cells.append(self.layer.unlooked(point[0], point[1], radius, now, LOOK_SECONDS))
-        found = np.concatenate(cells) if cells else np.zeros((0, 2))
+            entered.append(point)
+        if not entered:
+            return None
+        # The layer is read once, round the robot, and its cells kept where a circle round
+        # a path point covers them.
+        centres = np.asarray(entered, dtype=float)
+        farthest = float(np.hypot(centres[:, 0] - pose.x, centres[:, 1] - pose.y).max())
+        found = self.layer.unlooked(pose.x, pose.y, farthest + radius, now, LOOK_SECONDS)
+        if len(found):
+            gaps = np.hypot(
+                found[:, None, 0] - centres[None, :, 0], found[:, None, 1] - centres[None, :, 1]
+            )
+            found = found[gaps.min(axis=1) <= radius]
         # The footprint's own cells are free (the robot stands there), and a ring round it
         # that only a turn of 90 degrees or more would show is left to the layer's memory.
         # Behind the robot is what the circles round the path's first points reach back to,
