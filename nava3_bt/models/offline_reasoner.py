@@ -179,8 +179,7 @@ class OfflineReasoner(ReasoningModel):
     def prepare(self) -> None:
         parser_available()
         if self.embedder is not None:
-            self._described("")
-            self._semantic("")
+            self._candidate_matrices()
 
     def infer_goal(
         self, instruction: str, regions: list[RegionOption], global_view: np.ndarray | None
@@ -393,20 +392,26 @@ class OfflineReasoner(ReasoningModel):
     def _described(self, text: str) -> np.ndarray:
         """Similarity of the instruction to each candidate's description."""
         assert self.embedder is not None
+        self._candidate_matrices()
+        return self._description_matrix @ self.embedder.encode([text])[0]
+
+    def _candidate_matrices(self) -> None:
+        """Embed the candidates' descriptions and texts, once (the first call's cost)."""
+        assert self.embedder is not None
         if self._description_matrix is None:
             self._description_matrix = self.embedder.encode(
                 [c.description for c in self.candidates]
             )
-        return self._description_matrix @ self.embedder.encode([text])[0]
-
-    def _semantic(self, object_text: str) -> np.ndarray:
-        assert self.embedder is not None
         if self._text_matrix is None:
             texts = [t for c in self.candidates for t in c.texts]
             self._text_matrix = self.embedder.encode(texts)
             self._text_owner = np.repeat(
                 np.arange(len(self.candidates)), [len(c.texts) for c in self.candidates]
             )
+
+    def _semantic(self, object_text: str) -> np.ndarray:
+        assert self.embedder is not None
+        self._candidate_matrices()
         similarity = self._text_matrix @ self.embedder.encode([object_text])[0]
         scores = np.full(len(self.candidates), -1.0)
         np.maximum.at(scores, self._text_owner, similarity)
