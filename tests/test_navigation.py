@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from pathlib import Path
 
 import numpy as np
@@ -402,13 +403,23 @@ def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: 
     )
     assert mission.peer_robot is not None and len(mission.stale.unmapped) == 1
     box = mission.stale.unmapped[0].footprint()
-    closest = []
+    closest, first_contact = [], []
+    began = time.monotonic()
 
     def watch(tick: int) -> None:
         pose = mission.sim.base.true_pose()
         closest.append(box.distance(Point(pose.x, pose.y)) - mission.profile.footprint_radius)
+        if mission.sim.base.contacts and not first_contact:
+            # What a failure must say (it is real time: a rerun need not repeat it).
+            nearest = min(
+                mission.world.solids, key=lambda s: s.footprint().distance(Point(pose.x, pose.y))
+            )
+            first_contact.append(
+                f"first contact at tick {tick}, {time.monotonic() - began:.1f} s, true pose "
+                f"({pose.x:.2f}, {pose.y:.2f}, {math.degrees(pose.yaw):.0f} deg), nearest solid {nearest.id}"
+            )
 
     report = mission.run(observers=[type("Watch", (), {"on_tick": staticmethod(watch)})()])
-    assert report.contacts == 0, report.failure_reason
+    assert report.contacts == 0, f"{report.failure_reason}: {first_contact}"
     assert min(closest) > 0.05  # it went by the box on the way to the tea room, untouched
     assert report.success, report.failure_reason
