@@ -17,7 +17,9 @@ from shapely.geometry import Point
 from nava3_bt import blackboard
 from nava3_bt.behaviours.approach import Approach
 from nava3_bt.cli import main
-from nava3_bt.frames import Pose2D
+from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import CameraIntrinsics, Pose2D
+from nava3_bt.mapping.grid import OCCUPIED, GridFrame, OccupancyGrid
 from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.navigation.depth_points import depth_points
@@ -26,6 +28,7 @@ from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.navigation.live_sensing import LiveSensing, _to_base
 from nava3_bt.navigation.localisation import (
     DepthScanLocaliser,
+    DistanceField,
     LocalisedBase,
     OdometryLocaliser,
     match_scan,
@@ -347,6 +350,41 @@ def _matched(world, true: Pose2D, believed: Pose2D):
     )  # the first match of a mission: no motion prior yet
     localiser.accept(match)
     return localiser, match
+
+
+def test_the_virtual_scan_lies_on_a_wall_seen_through_range_noise() -> None:
+    # A level camera 1 m up facing a wall 3 m ahead: every pixel's depth is 3 m, with a
+    # D435's noise there (0.002 m at 1 m, growing with the square of range: 1.8 cm).
+    k = CameraIntrinsics(width=160, height=120, fx=151.5, fy=151.5, cx=79.5, cy=59.5)
+    rng = np.random.default_rng(3)
+    depth = (3.0 + rng.standard_normal((120, 160)) * 0.002 * 9.0).astype(np.float32)
+    optical_in_base = np.array(
+        [[0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]
+    )
+    frame = RGBDFrame(
+        rgb=np.zeros((120, 160, 3), np.uint8), depth=depth, intrinsics=k,
+        base_from_camera=optical_in_base, timestamp=0.0,
+    )  # fmt: skip
+    scan = depth_points(frame, Pose2D(0.0, 0.0, 0.0), band=(0.08, 1.4)).scan
+    assert len(scan) == 160
+    # The nearest of a column's hits lies ~2 sigma short of the wall (4 cm); the scan must not.
+    assert abs(float(np.median(scan[:, 0])) - 3.0) < 0.01
+
+
+def test_the_distance_field_is_zero_on_a_surface_between_cells() -> None:
+    # A wall filling x >= 1.0 m on a 5 cm grid: its surface is a cell boundary.
+    frame = GridFrame(origin_x=0.0, origin_y=0.0, resolution=0.05, width=40, height=20)
+    data = np.zeros((20, 40), dtype=np.int8)
+    data[:, 20:] = OCCUPIED
+    field = DistanceField(OccupancyGrid(data=data, frame=frame))
+    along = np.linspace(0.3, 0.7, 9)
+
+    def at(x: float) -> np.ndarray:
+        return field.at(np.stack([np.full_like(along, x), along], axis=1), smooth=True)
+
+    assert np.all(at(1.0) < 0.005)  # on the surface (measured to cell centres: 2.5-5 cm)
+    assert np.allclose(at(0.9), 0.1, atol=0.005)  # in front of it
+    assert np.allclose(at(1.1), 0.1, atol=0.005)  # inside it counts as much as in front
 
 
 def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:

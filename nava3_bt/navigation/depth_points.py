@@ -28,6 +28,12 @@ class DepthPoints:
     low_slopes: np.ndarray  # (M,) per bearing, the slope of its lowest ray (< 0: downwards)
 
 
+# m, and m per m of range: how far behind a column's nearest hit its other hits still lie
+# on the same surface (noise), not on something behind it.
+SURFACE_DEPTH = 0.15
+SURFACE_DEPTH_PER_M = 0.05
+
+
 def depth_points(
     frame: RGBDFrame,
     pose: Pose2D,
@@ -57,11 +63,20 @@ def depth_points(
     origin = transform[:2, 3]
     planar = np.linalg.norm(world[..., :2] - origin, axis=-1)
     columns = np.arange(depth.shape[1])
-    # Per column (one bearing), the nearest band hit: the virtual scan the localiser matches.
+    # Per column (one bearing), the nearest surface in the band: the virtual scan the
+    # localiser matches. Not the nearest hit itself: depth noise grows with range (a D435's
+    # is ~2 cm at 3 m) and the nearest of a column's thirty hits on a wall lies ~2 sigma short
+    # of it, which moved matches 4-10 cm. The median of the hits near the nearest is on it.
     hit_range = np.where(hit, planar, np.inf)
     nearest = np.argmin(hit_range, axis=0)
-    has_hit = np.isfinite(hit_range[nearest, columns])
-    scan = world[nearest[has_hit], columns[has_hit]][:, :2]
+    first = hit_range[nearest, columns]
+    has_hit = np.isfinite(first)
+    near = hit_range <= first + np.maximum(SURFACE_DEPTH, SURFACE_DEPTH_PER_M * first)
+    ordered = np.sort(np.where(near, hit_range, np.inf), axis=0)
+    middle = np.where(has_hit, ordered[np.maximum(near.sum(axis=0) - 1, 0) // 2, columns], 0.0)
+    direction = world[nearest, columns][:, :2] - origin
+    direction /= np.maximum(np.linalg.norm(direction, axis=1, keepdims=True), 1e-9)
+    scan = (origin + direction * middle[:, None])[has_hit]
     # Free space along each bearing: up to its nearest hit, else to its farthest floor point.
     floor_range = np.where(floor, planar, -1.0)
     farthest = np.argmax(floor_range, axis=0)

@@ -69,25 +69,42 @@ class Match:
 
 
 class DistanceField:
-    """Distance (m) from each cell to the nearest obstacle surface of the prior map: the
-    occupied cells that border free floor. A depth return lies on a surface, so a scan
-    pushed inside a wall or a cabinet scores as badly as one floating in a room."""
+    """Distance (m) to the nearest obstacle surface of the prior map, the boundary between
+    occupied cells and free floor, on both sides of it. A depth return lies on a surface, so
+    a scan pushed inside a wall or a cabinet scores as badly as one floating in a room.
+
+    The boundary lies half a cell from the centres either side of it, and `at` interpolates
+    between centres: measured to the surface cells' centres instead, a return on a wall
+    scored best pushed half a cell into it, and matches came out 3-10 cm off with exact
+    odometry."""
 
     def __init__(self, grid: OccupancyGrid) -> None:
         self.frame = grid.frame
         occupied = grid.data > FREE
-        surface = occupied & ndimage.binary_dilation(grid.data == FREE)
-        metres = ndimage.distance_transform_edt(~surface) * grid.frame.resolution
-        self.metres = metres.astype(np.float32)
+        free = grid.data == FREE
+        # Cell centre to the nearest centre across the boundary, less the half cell to it;
+        # signed (inside obstacles negative) so that interpolation crosses zero on it.
+        to_occupied = ndimage.distance_transform_edt(~occupied)
+        to_free = ndimage.distance_transform_edt(~free) if free.any() else np.full(free.shape, 1e3)
+        cells = np.where(occupied, 0.5 - to_free, to_occupied - 0.5)
+        self.signed = (cells * grid.frame.resolution).astype(np.float32)
 
-    def at(self, xy: np.ndarray) -> np.ndarray:
+    def at(self, xy: np.ndarray, *, smooth: bool = False) -> np.ndarray:
+        """The distance at each point (10 m off the map): the cell's, or interpolated
+        between the four nearest centres (`smooth`, for the refinement's small steps)."""
         f = self.frame
-        cols = np.floor((xy[..., 0] - f.origin_x) / f.resolution).astype(np.int64)
-        rows = np.floor((xy[..., 1] - f.origin_y) / f.resolution).astype(np.int64)
-        inside = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
-        out = np.full(xy.shape[:-1], 10.0, dtype=np.float32)
-        out[inside] = self.metres[rows[inside], cols[inside]]
-        return out
+        u = (xy[..., 0] - f.origin_x) / f.resolution
+        v = (xy[..., 1] - f.origin_y) / f.resolution
+        if not smooth:
+            cols, rows = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
+            inside = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
+            out = np.full(xy.shape[:-1], 10.0, dtype=np.float32)
+            out[inside] = np.abs(self.signed[rows[inside], cols[inside]])
+            return out
+        # Centres sit at integer coordinates; off the map counts as far from everything.
+        coordinates = np.stack([v.ravel() - 0.5, u.ravel() - 0.5])
+        signed = ndimage.map_coordinates(self.signed, coordinates, order=1, cval=10.0)
+        return np.abs(signed).reshape(xy.shape[:-1])
 
 
 def match_scan(
@@ -106,12 +123,14 @@ def match_scan(
         return Match(correction, 0.0, math.inf, False, points)
     predicted = correction.compose(odom_pose)
 
-    def scores(xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def scores(
+        xs: np.ndarray, ys: np.ndarray, yaws: np.ndarray, smooth: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
         """(fit, fit weighted by the motion prior) per candidate."""
         c, s = np.cos(yaws), np.sin(yaws)
         px = xs[:, None] + c[:, None] * scan_base[None, :, 0] - s[:, None] * scan_base[None, :, 1]
         py = ys[:, None] + s[:, None] * scan_base[None, :, 0] + c[:, None] * scan_base[None, :, 1]
-        distance = field.at(np.stack([px, py], axis=-1))
+        distance = field.at(np.stack([px, py], axis=-1), smooth=smooth)
         fit = np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
         # The motion prior: odometry is roughly right, so a far candidate needs a better fit
         # (repeated structure one door further is the commonest wrong match).
@@ -135,7 +154,7 @@ def match_scan(
     )
     full = scan_base
     scan_base = full[:: max(1, len(full) // COARSE_POINTS)]  # the wide search needs fewer
-    _, coarse = scores(xs, ys, yaws)
+    _, coarse = scores(xs, ys, yaws, smooth=False)  # its steps are two cells: cells will do
     best = int(np.argmax(coarse))
     # Ambiguity: how the near-best candidates spread. Along a featureless corridor they
     # line up along it: that direction is not observed and must not be corrected.
