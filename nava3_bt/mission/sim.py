@@ -110,7 +110,10 @@ class SimMission(Mission):
         self.stale = None
         self.sim = self._simulator(config, world_map, start)
         self.world = self.sim.world
-        reasoner = config.build_reasoner(real_time=self.profile.driver != "sim")
+        # A real driver streams commands beside the mission on wall time, against its
+        # protocol peer; the sim driver ticks in lock-step with the simulator.
+        lock_step = self.profile.driver == "sim"
+        reasoner = config.build_reasoner(real_time=not lock_step)
         pointer = build_pointer(
             config.pointer,
             config.models,
@@ -122,15 +125,11 @@ class SimMission(Mission):
                 perception=config.conditions.perception,
             ),
         )
-        # A real driver needs the sim on wall time and its protocol peer; `close` stops both.
-        # They start after the models load: loading holds the interpreter for a while and
-        # would starve the driver's command stream.
+        # The peer (the sim on wall time; `close` stops it) starts after the models load:
+        # loading holds the interpreter for a while and would starve the command stream.
         self.peer_robot = (
-            None
-            if self.profile.driver == "sim"
-            else PeerRobot(profile=self.profile, sim=self.sim, planner=planner)
+            None if lock_step else PeerRobot(profile=self.profile, sim=self.sim, planner=planner)
         )
-        lock_step = self.peer_robot is None
         try:
             self._assemble(
                 MissionParts(
