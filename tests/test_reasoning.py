@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from nava3_bt.models.instruction_parse import parse_instruction, parser_available
+from nava3_bt.models.instruction_roles import read_roles
 from nava3_bt.models.instruction_text import content_tokens, spatial_qualifier
 from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.models.offline_reasoner import OfflineReasoner, UnknownInstruction, split_name
@@ -187,6 +188,10 @@ def test_the_parser_tells_verbs_and_what_the_user_already_has() -> None:
     # An imperative is no past act, and a purpose is not something held.
     assert parse_instruction("set a festive table").held == ()
     assert parse_instruction("i want a lamp for my desk").held == ()
+    # What only qualifies another noun: a compound's modifier, a preposition's object.
+    assert parse_instruction("the phone charger").qualifiers == (("phone", "charger", True),)
+    assert ("desk", "lamp", False) in parse_instruction("i want a lamp for my desk").qualifiers
+    assert parse_instruction("a cup of coffee").qualifiers == ()
 
 
 def test_a_held_thing_no_candidate_names_gives_way_to_what_serves_it() -> None:
@@ -199,6 +204,23 @@ def test_a_held_thing_no_candidate_names_gives_way_to_what_serves_it() -> None:
     assert closed.infer_goal(instruction, [], None).target_object == "Fridge"
     drivers = closed.explain(instruction, [])[0]["drivers"]
     assert "held thing set aside" in drivers
+
+
+def test_a_noun_that_only_qualifies_another_is_not_the_target() -> None:
+    # A compound's modifier and a preposition's object on a thing say which one or where.
+    vocabulary = ["Television", "TVStand", "ArmChair", "SideTable", "Laptop", "Desktop"]
+    closed = OfflineReasoner(embedder=shared_embedder(), vocabulary=vocabulary)
+    assert closed.infer_goal("fetch the tv cabinet", [], None).target_object == "TVStand"
+    instruction = "the little table among the armchairs"
+    assert closed.infer_goal(instruction, [], None).target_object == "SideTable"
+    assert "qualifier" in closed.explain(instruction, [])[1]["drivers"]
+    # The modifier that the head's own entry uses is the thing: a laptop is a computer.
+    assert closed.infer_goal("the laptop computer", [], None).target_object == "Laptop"
+
+
+def test_two_negations_make_a_need() -> None:
+    roles = read_roles("My son can't fall asleep without his teddy bear")
+    assert roles.negated == () and "with his teddy bear" in roles.positive
 
 
 def test_without_the_parser_the_reasoner_degrades_to_regex_roles(

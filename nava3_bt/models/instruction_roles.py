@@ -22,6 +22,11 @@ _NEGATION = re.compile(
     r"|other\s+than|(?:do|does|did|would|will)\s*n[o']?t|don't|dont|doesn't|won't|wont)"
     r"(?P<span>(?:\s+[a-z0-9']+)+?)" + _CLAUSE_END
 )
+# Two negations make a need: "won't sleep without her teddy" is "sleep with" it.
+_DOUBLE_NEGATION = re.compile(
+    r"\b(?:can't|cannot|can\s+not|cant|couldn't|won't|wont|will\s+not|never|don't|dont"
+    r"|doesn't|didn't)\s+(?P<act>[^,.;!?]*?)\bwithout\b"
+)
 # "a plate won't do": the subject before the negation is the one refused.
 _REFUSED_SUBJECT = re.compile(
     r"\b(?:a|an|the|that|this)\s+(?P<span>[a-z0-9']+(?:\s+[a-z0-9']+)?)\s+"
@@ -118,7 +123,7 @@ def read_roles(instruction: str) -> Roles:
             negated.append(" ".join(words))
         return " "
 
-    text_left = _REFUSED_SUBJECT.sub(strip, text)
+    text_left = _REFUSED_SUBJECT.sub(strip, _DOUBLE_NEGATION.sub(r"\g<act>with", text))
     positive = " ".join(_NEGATION.sub(strip, text_left).split())
     return Roles(
         text=text,

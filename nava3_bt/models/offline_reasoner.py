@@ -52,6 +52,9 @@ SERVED_WEIGHT_NOT_HELD = 0.5  # "fry an egg": the rest of the sentence still cou
 DESCRIPTION_WEIGHT = 1.0  # the description sentence, beside the best single name or need
 VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
 BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
+QUALIFIER_PENALTY = 0.5  # named only to say which one or where ("the tv cabinet")
+# A qualified head that is no candidate's word but still a thing: "the one on my desk".
+THING_WORDS = frozenset({"one", "ones", "thing", "things", "something"})
 # A held thing no candidate names ("this leftover soup"): weight of the reading without it.
 HELD_CONTEXT_BLEND = 0.5
 TEMPERATURE = 0.08  # softmax temperature: the lowest log-loss on the dev half (calibrated)
@@ -175,6 +178,7 @@ class OfflineReasoner(ReasoningModel):
         self._text_matrix: np.ndarray | None = None  # every candidate text, embedded once
         self._text_owner = np.zeros(0, dtype=int)
         self._description_matrix: np.ndarray | None = None
+        self._names_cache: frozenset[str] | None = None
 
     def prepare(self) -> None:
         parser_available()
@@ -359,7 +363,12 @@ class OfflineReasoner(ReasoningModel):
                 ]
             )
         parts["building"] = building
-        total = base + served + set_aside + held + negated + verb + building
+        qualifier = np.zeros(count)
+        if parse is not None and parse.qualifiers:
+            for index in self._qualifying(parse.qualifiers, mentions):
+                qualifier[index] = -QUALIFIER_PENALTY
+        parts["qualifier"] = qualifier
+        total = base + served + set_aside + held + negated + verb + building + qualifier
         order = [int(i) for i in np.argsort(-total, kind="stable")]
         exp = np.exp((total - total.max()) / TEMPERATURE)
         return ScoreSheet(total, exp / exp.sum(), order, parts, unknown)
@@ -381,6 +390,37 @@ class OfflineReasoner(ReasoningModel):
             if not any(set(t) < set(other) for _, _, other in found)
         ]
         return [(i, _surface(roles.positive, last)) for i, last in longest]
+
+    def _qualifying(
+        self, qualifiers: tuple[tuple[str, str, bool], ...], mentions: list[tuple[int, str]]
+    ) -> list[int]:
+        """Mentioned candidates whose name only qualifies another thing ("the tv cabinet").
+
+        A compound whose head the candidate's own entry uses names that candidate ("the
+        laptop computer"). A preposition's object qualifies only a thing, a word of some
+        candidate's name or "one" ("the one on my desk"): "the news on tv" is an act.
+        """
+        things = self._name_words()
+        out = []
+        for index, surface in mentions:
+            own = {w for t in self.candidates[index].texts for w in _tokens(t)}
+            for word, head, compound in qualifiers:
+                if word != surface or stem(head) in own:
+                    continue
+                if compound or stem(head) in things or head in THING_WORDS:
+                    out.append(index)
+        return out
+
+    def _name_words(self) -> frozenset[str]:
+        """Every word of every candidate's names (stemmed), built once."""
+        if self._names_cache is None:
+            self._names_cache = frozenset(
+                w
+                for c in self.candidates
+                for name in (c.words, *(c.entry.names if c.entry else ()))
+                for w in _tokens(name)
+            )
+        return self._names_cache
 
     def _in_building(self, candidate: Candidate, regions: list[RegionOption]) -> bool:
         """Whether any room here is one the object is usually found in (unknown counts as yes)."""
