@@ -241,6 +241,15 @@ def test_an_object_this_building_lacks_loses_to_one_it_has() -> None:
     assert parts["bed"] < 0.0 and parts["sofa"] == 0.0
 
 
+def test_a_room_the_instruction_names_favours_what_is_usually_there() -> None:
+    reasoner = OfflineReasoner(embedder=shared_embedder())
+    names = [c.name for c in reasoner.candidates]
+    room = reasoner.score("something cold from the kitchen", []).parts["room named"]
+    assert room[names.index("fridge")] > 0.0 and room[names.index("bed")] == 0.0
+    # Named in full only: a cup of tea names no tea room.
+    assert not reasoner.score("a cup of tea", []).parts["room named"].any()
+
+
 def _nava3(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
         [sys.executable, "-m", "nava3_bt.cli", *args], capture_output=True, text=True, timeout=300

@@ -52,6 +52,7 @@ SERVED_WEIGHT_NOT_HELD = 0.5  # "fry an egg": the rest of the sentence still cou
 DESCRIPTION_WEIGHT = 1.0  # the description sentence, beside the best single name or need
 VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
 BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
+ROOM_NAMED_WEIGHT = 0.3  # how usual the object is in a room the instruction names
 QUALIFIER_PENALTY = 0.5  # named only to say which one or where ("the tv cabinet")
 # A qualified head that is no candidate's word but still a thing: "the one on my desk".
 THING_WORDS = frozenset({"one", "ones", "thing", "things", "something"})
@@ -193,7 +194,7 @@ class OfflineReasoner(ReasoningModel):
             raise UnknownInstruction("the instruction is empty")
         qualifier = spatial_qualifier(text, [r.label for r in regions])
         object_text = text.lower().replace(qualifier, " ").strip() if qualifier else text
-        sheet = self.score(object_text, regions)
+        sheet = self.score(object_text, regions, whole=text)
         best = self.candidates[sheet.order[0]]
         if sheet.total[sheet.order[0]] <= 0.0 or sheet.unknown:
             raise UnknownInstruction(f"no known object serves {instruction!r}")
@@ -218,7 +219,7 @@ class OfflineReasoner(ReasoningModel):
         text = " ".join(instruction.split())
         qualifier = spatial_qualifier(text, [r.label for r in regions])
         object_text = text.lower().replace(qualifier, " ").strip() if qualifier else text
-        sheet = self.score(object_text, regions)
+        sheet = self.score(object_text, regions, whole=text)
         return [
             {
                 "object": self.candidates[i].name,
@@ -250,7 +251,7 @@ class OfflineReasoner(ReasoningModel):
         )
 
     # -- the target object -------------------------------------------------------------
-    def score(self, object_text: str, regions: list[RegionOption]) -> ScoreSheet:
+    def score(self, object_text: str, regions: list[RegionOption], whole: str = "") -> ScoreSheet:
         """Every candidate's score, split into the parts that make it up.
 
         base: the instruction's similarity to the candidate's names and needs plus word
@@ -261,7 +262,9 @@ class OfflineReasoner(ReasoningModel):
         parser finds something the user has that no candidate names ("this leftover
         soup"), and the reading without it is blended in. Verbs are the regex roles' and
         the parser's part-of-speech tags. negated: named in a negated span. building: no
-        room of this building holds such an object (open vocabulary).
+        room of this building holds such an object (open vocabulary). qualifier: named only
+        to say which one or where ("the tv cabinet"). room named: how usual the object is
+        in a room the whole instruction names (`whole`, before its qualifier is cut).
         """
         roles = read_roles(object_text)
         parse = parse_instruction(roles.positive)  # None without the parser: regex roles only
@@ -314,12 +317,7 @@ class OfflineReasoner(ReasoningModel):
                     masked = mask_phrase(masked, head)
                     owned = unnamed_held = True
             if self.embedder is not None and masked != roles.positive:
-                masked_tokens = set(content_tokens(masked))
-                others = (
-                    self._semantic(masked) + DESCRIPTION_WEIGHT * self._described(masked)
-                ) + LEXICAL_WEIGHT * np.array(
-                    [self._lexical(c, masked_tokens, verbs) for c in self.candidates]
-                )
+                others = self._reading(masked, verbs)
                 mentioned = [i for i, _ in mentions]
                 others[mentioned] = -np.inf
                 weight = 1.0 if owned else SERVED_WEIGHT_NOT_HELD
@@ -368,10 +366,20 @@ class OfflineReasoner(ReasoningModel):
             for index in self._qualifying(parse.qualifiers, mentions):
                 qualifier[index] = -QUALIFIER_PENALTY
         parts["qualifier"] = qualifier
-        total = base + served + set_aside + held + negated + verb + building + qualifier
+        room = ROOM_NAMED_WEIGHT * self._named_room_prior(whole or object_text, regions)
+        parts["room named"] = room
+        total = base + served + set_aside + held + negated + verb + building + qualifier + room
         order = [int(i) for i in np.argsort(-total, kind="stable")]
         exp = np.exp((total - total.max()) / TEMPERATURE)
         return ScoreSheet(total, exp / exp.sum(), order, parts, unknown)
+
+    def _reading(self, text: str, verbs: set[str]) -> np.ndarray:
+        """The base score (similarity, description, lexical) of every candidate on `text`."""
+        tokens = set(content_tokens(text))
+        lexical = np.array([self._lexical(c, tokens, verbs) for c in self.candidates])
+        return (
+            self._semantic(text) + DESCRIPTION_WEIGHT * self._described(text)
+        ) + LEXICAL_WEIGHT * lexical
 
     def _mentions(self, roles: Roles, tokens: set[str]) -> list[tuple[int, str]]:
         """Candidates named in the instruction, longest names only, with the words used."""
@@ -390,6 +398,32 @@ class OfflineReasoner(ReasoningModel):
             if not any(set(t) < set(other) for _, _, other in found)
         ]
         return [(i, _surface(roles.positive, last)) for i, last in longest]
+
+    def _named_room_prior(self, text: str, regions: list[RegionOption]) -> np.ndarray:
+        """How usual each candidate is in the rooms the instruction names, 0-1 (0 if none).
+
+        "the telly in the living room": what is usually in a living room (knowledge-base
+        rooms, procthor's placements) is the more likely reading of an unknown word.
+        """
+        words = content_tokens(text)
+        # Named in full: "a cup of tea" names no tea room, "hold a meeting" no meeting room.
+        rooms = {
+            room
+            for room in (
+                *PLACEMENT_ROOMS.values(),
+                *(r.label.lower() for r in regions if r.level == "room"),
+                *(room for c in self.candidates if c.entry for room in c.entry.rooms),
+            )
+            if set(_tokens(room)) - GENERIC_PLACE_WORDS and _contiguous(_tokens(room), words)
+        }
+        if not rooms:
+            return np.zeros(len(self.candidates))
+        return np.array(
+            [
+                max(min(self._room_prior(c, room), 2.0) / 2.0 for room in rooms)
+                for c in self.candidates
+            ]
+        )
 
     def _qualifying(
         self, qualifiers: tuple[tuple[str, str, bool], ...], mentions: list[tuple[int, str]]
