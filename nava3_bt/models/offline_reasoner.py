@@ -53,7 +53,7 @@ DESCRIPTION_WEIGHT = 1.0  # the description sentence, beside the best single nam
 VERB_PENALTY = 0.1  # an object's name used as a verb ("watch the game")
 BUILDING_PENALTY = 0.25  # an object no room of this building is known to hold
 ROOM_NAMED_WEIGHT = 0.3  # how usual the object is in a room the instruction names
-QUALIFIER_PENALTY = 0.5  # named only to say which one or where ("the tv cabinet")
+QUALIFIER_PENALTY = 0.3  # named only to say which one or where ("the tv cabinet")
 # A qualified head that is no candidate's word but still a thing: "the one on my desk".
 THING_WORDS = frozenset({"one", "ones", "thing", "things", "something"})
 # A held thing no candidate names ("this leftover soup"): weight of the reading without it.
