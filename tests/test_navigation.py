@@ -339,6 +339,59 @@ def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(ha
     assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
 
 
+def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> None:
+    """Cells hit in a few frames (a person walking by, where the floor had not been seen
+    free) lapse with the decay; cells hit for seconds (a box) stand for minutes."""
+    truth, _ = _with_box(hall, 3.0, 2.0)
+    start = Pose2D(1.0, 2.0, 0.0)
+    sim = Simulator(truth, start=start, robot=RobotSpec(radius=0.3))
+    layers = {
+        n: ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2))) for n in (4, 10)
+    }
+    frame = sim.camera.capture_depth(4)
+    points = depth_points(frame, start, band=(0.08, 1.2))
+    for frames, layer in layers.items():
+        for k in range(frames):  # 5 Hz, as the live sensing runs
+            layer.update(points, now=0.2 * k)
+    later = layers[10].settings.decay + 3.0  # out of view since: nothing clears or renews
+    assert layers[4].marked(0.6).any() and layers[10].marked(1.8).any()
+    assert not layers[4].marked(later).any()  # the passer-by has lapsed
+    assert layers[10].marked(later).any()  # the box stands
+
+
+def test_marks_that_close_every_way_are_looked_at_again_before_the_goal_is_given_up(
+    hall,
+) -> None:
+    """Behind the robot, out of view, the layer holds marks across the whole hall (what a
+    person left, a pose error's image): no plan passes them. It turns round, its rays pass
+    over the floor there, and it drives on; it does not give the goal up unseen."""
+    rig = Rig(hall, start=Pose2D(4.0, 2.0, 0.0))
+    marks = rig.layer.marks
+    for y in np.arange(0.1, 3.95, 0.05):
+        row, col = rig.layer.frame.cell_of(2.5, float(y))
+        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+    status = rig.go((1.0, 1.0), 60.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert "no way past what it sees: looking round" in rig.messages
+    assert rig.sim.base.contacts == 0
+
+
+def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:
+    """In the office's Meeting Room A, squeezed between a chair and the door's jamb (where
+    the follower cut the corner in a bench episode), facing any of these ways: the arcs
+    the follower steers come nearer the jamb. It must rejoin the path slowly and get
+    through, not turn left and right on the spot until the goal is given up (it did so
+    from 4 of 16 headings between -1.0 and 0.5 rad: these, with one that passed)."""
+    from nava3_bt.sim_stubs.world_file import load_world
+
+    office = load_world("office")
+    for yaw in (-0.7, -0.6, -0.2, -0.1, 0.3):
+        rig = Rig(office, start=Pose2D(4.987, 6.788, float(yaw)))
+        status = rig.go((6.5, 5.3), 20.0)
+        assert status == Status.SUCCESS, (yaw, rig.messages[-3:])
+        assert rig.sim.base.contacts == 0, yaw
+
+
 def _matched(world, true: Pose2D, believed: Pose2D):
     world_map = build_map(world)
     sim = Simulator(world, start=true, robot=RobotSpec(radius=0.3))

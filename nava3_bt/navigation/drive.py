@@ -16,6 +16,7 @@ import py_trees
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
 from nava3_bt.frames import Pose2D
+from nava3_bt.mapping.grid import FREE
 from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.navigation.obstacle_layer import ObstacleLayer
 from nava3_bt.navigation.pure_pursuit import PurePursuit
@@ -32,17 +33,31 @@ CHECK_STEP = 0.05  # m between footprint checks along the path ahead
 # the camera saw (passing an obstacle, its far side was never seen), and the estimate the
 # path is checked from is a few centimetres off the truth.
 AHEAD_MARGIN = 0.06  # less than the planner's safety margin: a path it plans passes
-RECENT_SECONDS = 1.5  # the layer's marks a fallback plan still avoids
+RECENT_SECONDS = 1.5  # s: besides what stands, the marks a fallback plan still avoids
 # The camera sees only ahead: before the footprint enters space no ray has passed over for
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
 ARC_STEP = 0.1  # s between the poses checked along it
+REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
 LOOK_SECONDS = 10.0
 LOOK_PATIENCE = 4.0  # s of looking (turning included) before space it cannot see is trusted
 LOOK_TURN_RATE = 0.8  # rad/s
 LOOK_IN_VIEW = 0.35  # rad off the heading: well inside any depth camera's view
 LOOK_RING = 0.1  # m beyond the footprint left to the layer's memory (see _unlooked_ahead)
+# When the live marks close every way the map has (a person's trail left in view's edge, a
+# mark the camera can no longer see), the robot turns once on the spot so that every ray
+# passes over them again, then plans anew: a goal is given up only after looking.
+ROUND_SECONDS = 2.0 * math.pi / LOOK_TURN_RATE
+ROUND_RING = (1.0, 1.5)  # m: the ring round the robot whose floor a look round shows
+ROUND_MEMORY = 15.0  # s: a ring mostly looked at this recently was looked round already
+ROUND_SEEN = 0.6  # the fraction of the ring's floor that counts as looked round
+
+
+@dataclass(frozen=True)
+class Plan:
+    path: list[Point2] | None
+    closed_by_marks: bool = False  # no path, but the prior map alone has one
 
 
 @dataclass
@@ -67,6 +82,7 @@ class PathDrive:
         path ahead is checked every tick (contact is a last resort, never the sensor)."""
         self.layer = layer
         self.robot_radius = robot_radius
+        self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._speed = 0.0
         self._forget_checks()
         self.base = base
@@ -96,6 +112,9 @@ class PathDrive:
         self._looking_since: float | None = None
         self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
         self._look_speed = 0.0  # the speed it was driving at when it began to look
+        self._rejoin_side = 0.0  # the side it turns on the spot to when no arc passes
+        self._round_since: float | None = None  # looking round since, the way being closed
+        self._rounds = 0  # looks round for this goal: one, then the goal is given up
         self._trust_unlooked_until = -math.inf
 
     def _request_plan(self) -> None:
@@ -111,38 +130,49 @@ class PathDrive:
             self.clock.now(),
         )  # fmt: skip
 
-    def _plan(self, start: Point2, goal: Point2, now: float) -> list[Point2] | None:
+    def _plan(self, start: Point2, goal: Point2, now: float) -> Plan:
         """On the prior map, or the prior map with the live layer's marks (worker thread)."""
         if self.layer is None:
-            return self.planner.plan(start, goal)
+            return Plan(self.planner.plan(start, goal))
         # Around everything the layer remembers, grown by the depth of its unseen far sides;
         # failing that (a box in a corridor closes it so), around the marks as seen; then
-        # around what it saw in the last moment (a person who walked by leaves marks until
-        # they decay). Failing that the goal is out of reach: a path through what the
-        # camera sees now would only lead the robot up to it and leave it waiting there.
-        for memory, unseen in ((None, True), (None, False), (RECENT_SECONDS, False)):
-            grid = self.layer.fused(now, within=memory, unseen=unseen)
+        # around what stands and what it saw in the last moment (a person who walked by
+        # leaves a trail of marks until they decay or a ray passes over them). Never
+        # around less: a path through a box out of view leads the robot up to it to wait
+        # there and plan the same path again. Failing that the goal is out of reach.
+        for memory, unseen, standing in (
+            (None, True, False),
+            (None, False, False),
+            (RECENT_SECONDS, False, True),
+        ):
+            grid = self.layer.fused(now, within=memory, unseen=unseen, standing=standing)
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
-                return path
-        return None
+                return Plan(path)
+        return Plan(None, closed_by_marks=bool(self.planner.plan(start, goal)))
 
     def poll(self) -> DriveOutcome:
+        if self._round_since is not None:
+            return self._look_round()
         if self._plan_call is not None:
             if not self._plan_call.done():
                 return DriveOutcome(Status.RUNNING, "planning")
             call, self._plan_call = self._plan_call, None
             try:
-                path = call.result()
+                plan = call.result()
             except Exception as exc:  # the planner raised in its worker: a failure, not a crash
                 self.base.stop()
                 return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
-            if not path:
+            if not plan.path:
+                if plan.closed_by_marks and not self._rounds and not self._looked_round():
+                    self._round_since, self._rounds = self.clock.now(), 1
+                    return self._look_round()
                 self.base.stop()
+                why = " (obstacles the map does not have close the way)" * plan.closed_by_marks
                 return DriveOutcome(
-                    Status.FAILURE, f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f})"
+                    Status.FAILURE, f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f}){why}"
                 )
-            self._follower = PurePursuit(path)
+            self._follower = PurePursuit(plan.path)
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
@@ -196,10 +226,11 @@ class PathDrive:
             linear = min(linear, max(0.1, ahead))
         if linear > 0.0 and self._arc_meets_something(pose, linear, angular, remaining, now):
             # The path keeps its distance from what the map and the layer have, but the arc
-            # driven to rejoin it need not (after a look round, a stop, a pose correction):
-            # turn on the spot first.
-            linear = 0.0
-            angular = math.copysign(self._follower.settings.max_angular / 2.0, angular or 1.0)
+            # driven to rejoin it need not (after a look round, a stop, a pose correction,
+            # a corner the follower cut): rejoin it slowly, or turn on the spot first.
+            linear, angular = self._rejoin(pose, linear, remaining, now)
+        else:
+            self._rejoin_side = 0.0
         self._speed = abs(linear)
         self.base.set_velocity(linear, angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
@@ -212,25 +243,114 @@ class PathDrive:
         the map's obstacles included) than it is now and within ARC_MARGIN of touching it.
         Only that far: the follower steers anew every tick, and a constant arc carried
         farther curls into walls it never drives to."""
-        reach = self.robot_radius + ARC_MARGIN
+        squares = self._solids_near(pose, now)
+        return self._arc_clearance(pose, linear, angular, remaining, squares) < self._arc_limit(
+            pose, squares
+        )
 
-        def clearance(x: float, y: float) -> float:
-            mapped = self.planner.grid.clearance_at(x, y)
-            if self.layer is None:
-                return mapped
-            return min(mapped, self.layer.clearance(x, y, reach, now, near_map=True))
+    def _arc_limit(self, pose: Pose2D, squares: np.ndarray) -> float:
+        """The clearance an arc from `pose` must keep: ARC_MARGIN beyond the footprint, or
+        what the robot has now if it stands closer (it may leave, never come nearer)."""
+        here = float(_square_distances(np.array([[pose.x, pose.y]]), squares, self._cell)[0])
+        return min(here, self.robot_radius + ARC_MARGIN)
 
-        here = clearance(pose.x, pose.y)
-        limit = min(here, reach)
+    def _arc_clearance(
+        self,
+        pose: Pose2D,
+        linear: float,
+        angular: float,
+        remaining: float,
+        squares: np.ndarray,
+    ) -> float:
+        """The least clearance of the footprint's centre along the arc (see
+        `_arc_meets_something`)."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
-        x, y, yaw = pose.x, pose.y, pose.yaw
-        for _ in range(max(1, math.ceil(length / (linear * ARC_STEP)))):
-            yaw += angular * ARC_STEP
-            x += linear * math.cos(yaw) * ARC_STEP
-            y += linear * math.sin(yaw) * ARC_STEP
-            if clearance(x, y) < limit:
-                return True
-        return False
+        steps = max(1, math.ceil(length / (linear * ARC_STEP)))
+        yaws = pose.yaw + angular * ARC_STEP * np.arange(1, steps + 1)
+        xs = pose.x + np.cumsum(linear * np.cos(yaws) * ARC_STEP)
+        ys = pose.y + np.cumsum(linear * np.sin(yaws) * ARC_STEP)
+        return float(_square_distances(np.stack([xs, ys], axis=1), squares, self._cell).min())
+
+    def _solids_near(self, pose: Pose2D, now: float) -> np.ndarray:
+        """Centres (N, 2) of the cells an arc from `pose` could come near: the map's
+        non-free cells and the live marks (by the map's obstacles too), read once."""
+        reach = (
+            self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
+            + 0.05
+            + self.robot_radius
+            + ARC_MARGIN
+        )
+        grid = self.planner.grid
+        f = grid.frame
+        cells = math.ceil(reach / f.resolution) + 1
+        row, col = f.cell_of(pose.x, pose.y)
+        rows = slice(max(0, row - cells), min(f.height, row + cells + 1))
+        cols = slice(max(0, col - cells), min(f.width, col + cells + 1))
+        rr, cc = np.nonzero(grid.data[rows, cols] != FREE)
+        mapped = np.stack(
+            [
+                f.origin_x + (cc + cols.start + 0.5) * f.resolution,
+                f.origin_y + (rr + rows.start + 0.5) * f.resolution,
+            ],
+            axis=1,
+        )
+        if self.layer is None:
+            return mapped
+        marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
+        return np.concatenate([mapped, marks]) if len(marks) else mapped
+
+    def _rejoin(
+        self, pose: Pose2D, linear: float, remaining: float, now: float
+    ) -> tuple[float, float]:
+        """A command for when the follower's arc would meet something: of slower arcs that
+        keep their distance, the one that ends nearest the point the follower steers for;
+        with none, a turn on the spot, kept to one side until an arc passes (a side
+        chosen anew every tick dithers for ever between two headings)."""
+        assert self._follower is not None
+        squares = self._solids_near(pose, now)
+        limit = self._arc_limit(pose, squares)
+        target = self._follower.path[self._follower.index]
+        best, best_gap = None, math.inf
+        max_angular = self._follower.settings.max_angular
+        for speed in (min(linear, 0.3), min(linear, 0.15)):
+            for turn in np.linspace(-max_angular, max_angular, REJOIN_TURNS):
+                if self._arc_clearance(pose, speed, float(turn), remaining, squares) < limit:
+                    continue
+                yaw = pose.yaw + turn * 0.5
+                end = (pose.x + speed * math.cos(yaw), pose.y + speed * math.sin(yaw))
+                gap = math.dist(end, target)
+                if gap < best_gap:
+                    best, best_gap = (speed, float(turn)), gap
+        if best is not None:
+            self._rejoin_side = 0.0
+            return best
+        if self._rejoin_side == 0.0:
+            bearing = math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw
+            self._rejoin_side = 1.0 if math.sin(bearing) >= 0.0 else -1.0
+        return 0.0, self._rejoin_side * max_angular / 2.0
+
+    def _looked_round(self) -> bool:
+        """Whether the floor round the robot was looked at lately (a look round, or the
+        last goal's: the next goal from the same spot need not turn again)."""
+        assert self.layer is not None
+        pose = self.base.pose()
+        seen = self.layer.looked_fraction(
+            pose.x, pose.y, ROUND_RING, self.clock.now(), within=ROUND_MEMORY
+        )
+        return seen >= ROUND_SEEN
+
+    def _look_round(self) -> DriveOutcome:
+        """Turn once on the spot (frames keep coming: rays clear what has gone and mark
+        what stands), then plan again."""
+        assert self._round_since is not None
+        now = self.clock.now()
+        self._speed = 0.0
+        if now - self._round_since < ROUND_SECONDS:
+            self.base.set_velocity(0.0, LOOK_TURN_RATE)
+            return DriveOutcome(Status.RUNNING, "no way past what it sees: looking round")
+        self._round_since = None
+        self._request_plan()
+        return DriveOutcome(Status.RUNNING, "looked round, planning again")
 
     def _wait_or_replan(self, now: float) -> DriveOutcome:
         """Something stands on the path ahead: stop, wait a little (people walk on), then
@@ -416,3 +536,17 @@ class BaseNavigationDrive:
     def cancel(self) -> None:
         self.base.cancel_navigation()
         self.base.stop()
+
+
+def _square_distances(points: np.ndarray, centres: np.ndarray, side: float) -> np.ndarray:
+    """For each point (K, 2), a lower bound of the distance to what the grid cells of
+    `side` centred at `centres` (N, 2) hold: the distance to the cell grown by half a cell
+    (the map marks a cell whose centre an obstacle covers, so the obstacle may reach half a
+    cell into the free cells round it; the map's own clearance, quantised to whole cells,
+    made arcs along a wall pass or fail by where in a cell the robot stood). inf with no
+    cells."""
+    if not len(centres):
+        return np.full(len(points), math.inf)
+    dx = np.maximum(np.abs(points[:, None, 0] - centres[None, :, 0]) - side, 0.0)
+    dy = np.maximum(np.abs(points[:, None, 1] - centres[None, :, 1]) - side, 0.0)
+    return np.hypot(dx, dy).min(axis=1)

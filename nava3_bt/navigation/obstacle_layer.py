@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
+from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
 PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own obstacle
@@ -53,11 +53,13 @@ class LayerSettings:
     size: float = 10.0  # m, side of the rolling window around the robot
     resolution: float = 0.05  # m per cell (the prior map's)
     decay: float = 12.0  # s a mark lasts without being seen again
-    # A cell marked in this many frames is something that stands (a person walking by marks
-    # a cell for a frame or two): it lasts `static_decay` s out of view, since a low box
-    # next to the robot is below the camera's lowest ray and cannot be seen again there.
+    # A cell marked in this many frames is something that stands: it lasts `static_decay` s
+    # out of view, since a low box next to the robot is below the camera's lowest ray and
+    # cannot be seen again there. A person walking by marks a cell of their front for a
+    # second at most (five frames at 5 Hz): at 3 frames a passer-by seen where the floor had
+    # not been seen free counted as standing, and their trail closed doors for minutes.
     # Seen free again (a ray through it), any mark is cleared at once.
-    static_frames: int = 3
+    static_frames: int = 8
     static_decay: float = 180.0
     # s: a mark on floor seen free this recently moved there (a person walking or standing
     # a moment): it never counts as standing, however many frames see it.
@@ -144,7 +146,11 @@ class ObstacleLayer:
             )
             seen_at[rows, cols] = now
             moved = (now - free_at[rows, cols]) <= self.settings.moved_in
-            frames[rows, cols] = np.where(moved, 1, np.minimum(frames[rows, cols], 254) + 1)
+            # A mark that lapsed counts its frames afresh, as its height (many passers-by
+            # over an hour are not one thing that stands).
+            frames[rows, cols] = np.where(
+                moved | lapsed, 1, np.minimum(frames[rows, cols], 254) + 1
+            )
         return marks
 
     @staticmethod
@@ -175,18 +181,35 @@ class ObstacleLayer:
         s = self.settings
         return (age <= s.decay) | ((frames >= s.static_frames) & (age <= s.static_decay))
 
-    def marked(self, now: float, within: float | None = None) -> np.ndarray:
+    def marked(
+        self, now: float, within: float | None = None, *, standing: bool = False
+    ) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
-        already has."""
-        live = self._live(now) if within is None else (now - self.marks.seen_at) <= within
+        already has. `standing`, with `within`: the marks of what stands (seen in
+        `static_frames` frames, never on floor seen free just before) are kept while they
+        hold, however long ago they were seen: only what moved there lapses sooner."""
+        live = self._live(now)
+        if within is not None:
+            recent = (now - self.marks.seen_at) <= within
+            if standing:
+                recent |= self.marks.frames >= self.settings.static_frames
+            live &= recent
         return live & ~self.near_prior
 
-    def fused(self, now: float, within: float | None = None, unseen: bool = True) -> OccupancyGrid:
+    def fused(
+        self,
+        now: float,
+        within: float | None = None,
+        unseen: bool = True,
+        *,
+        standing: bool = False,
+    ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
-        grow the marks by the unseen depth (their far sides were not seen)."""
+        grow the marks by the unseen depth (their far sides were not seen); `within` and
+        `standing` as in `marked`."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
-        marked = self.marked(now, within)
+        marked = self.marked(now, within, standing=standing)
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
@@ -263,6 +286,24 @@ class ObstacleLayer:
         cx, cy = self._centres(stale, rows, cols)
         inside = np.hypot(cx - x, cy - y) <= radius
         return np.stack([cx[inside], cy[inside]], axis=1)
+
+    def looked_fraction(
+        self, x: float, y: float, ring: tuple[float, float], now: float, within: float
+    ) -> float:
+        """The fraction of the free floor (on the prior map) in the ring round (x, y) that a
+        ray passed over in the last `within` s (1.0 with no free floor there)."""
+        inner, outer = ring
+        rows, cols = self._window(x, y, outer)
+        cx, cy = np.meshgrid(
+            self.frame.origin_x + (np.arange(cols.start, cols.stop) + 0.5) * self.frame.resolution,
+            self.frame.origin_y + (np.arange(rows.start, rows.stop) + 0.5) * self.frame.resolution,
+        )
+        distance = np.hypot(cx - x, cy - y)
+        floor = (distance >= inner) & (distance <= outer) & (self.prior.data[rows, cols] == FREE)
+        if not floor.any():
+            return 1.0
+        looked = (now - self.marks.looked_at[rows, cols]) <= within
+        return float((looked & floor).sum() / floor.sum())
 
     def summary(self, now: float) -> dict[str, int]:
         return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}
