@@ -142,7 +142,7 @@ def test_in_distribution_regression_set() -> None:
 @pytest.mark.parametrize(
     ("data", "floors"),
     [
-        # Measured 0.813 / 0.905 (dev) and 0.737 / 0.838 (frozen test); floors a little below.
+        # Measured 0.829 / 0.932 (dev) and 0.737 / 0.851 (frozen test); floors a little below.
         ("demand_ood_dev.jsonl", {"ai2thor": 0.78, "office": 0.87}),
         ("demand_ood_test.jsonl", {"ai2thor": 0.71, "office": 0.80}),
     ],
