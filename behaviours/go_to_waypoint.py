@@ -3,24 +3,15 @@
 from __future__ import annotations
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.mission.context import MissionContext
 from nava3_bt.models.interfaces import ExplorationRecord
-from nava3_bt.navigation.drive import BaseNavigationDrive, PathDrive
 
 
 class GoToWaypoint(MissionLeaf):
     READS = ("waypoint", "region")
     WRITES = ("history",)
 
-    def __init__(self, name: str, context: MissionContext) -> None:
-        super().__init__(name=name, context=context)
-        # One drive for every waypoint: it remembers where a way closed by what the
-        # camera saw was given up, so the next waypoints behind it are given up at once.
-        self._drive: PathDrive | BaseNavigationDrive | None = None
-
     def initialise(self) -> None:
-        if self._drive is None:
-            self._drive = self.path_drive()
+        self._drive = self.path_drive()
         self._drive.start(self.bb.waypoint)
 
     def update(self) -> Status:
@@ -36,6 +27,6 @@ class GoToWaypoint(MissionLeaf):
         return outcome.status
 
     def terminate(self, new_status: Status) -> None:
-        drive = self._drive
+        drive = getattr(self, "_drive", None)
         if drive is not None and new_status == Status.INVALID:
             drive.cancel()  # pre-empted: the base stops here, not later

@@ -45,17 +45,13 @@ LOOK_PATIENCE = 4.0  # s of looking (turning included) before space it cannot se
 LOOK_TURN_RATE = 0.8  # rad/s
 LOOK_IN_VIEW = 0.35  # rad off the heading: well inside any depth camera's view
 LOOK_RING = 0.1  # m beyond the footprint left to the layer's memory (see _unlooked_ahead)
-# When the live marks close every way the map has (a person in a door, a mark the camera
-# can no longer see), the robot turns once on the spot so that every ray passes over them
-# again, then plans anew every second while it waits for what moved there to move on; only
-# then is the goal given up. A goal from where one was given up a moment ago is given up at
-# once: the next waypoints lie behind the same marks (one person in a door made the tree
-# give up every waypoint of every region within a second).
+# When the live marks close every way the map has (a person's trail left in view's edge, a
+# mark the camera can no longer see), the robot turns once on the spot so that every ray
+# passes over them again, then plans anew: a goal is given up only after looking.
 ROUND_SECONDS = 2.0 * math.pi / LOOK_TURN_RATE
-CLOSED_WAIT = 10.0  # s of waiting, after the look round, for the way to open
-CLOSED_RETRY = 1.0  # s between plans while it waits
-GAVE_UP_MEMORY = 15.0  # s, and within GAVE_UP_RADIUS m, a closed way stays given up
-GAVE_UP_RADIUS = 0.5
+ROUND_RING = (1.0, 1.5)  # m: the ring round the robot whose floor a look round shows
+ROUND_MEMORY = 15.0  # s: a ring mostly looked at this recently was looked round already
+ROUND_SEEN = 0.6  # the fraction of the ring's floor that counts as looked round
 
 
 @dataclass(frozen=True)
@@ -86,9 +82,6 @@ class PathDrive:
         path ahead is checked every tick (contact is a last resort, never the sensor)."""
         self.layer = layer
         self.robot_radius = robot_radius
-        # Where and when a goal was last given up for marks that closed every way: kept
-        # from goal to goal (see GAVE_UP_MEMORY).
-        self._gave_up: tuple[float, float, float] | None = None
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._speed = 0.0
         self._forget_checks()
@@ -121,8 +114,7 @@ class PathDrive:
         self._look_speed = 0.0  # the speed it was driving at when it began to look
         self._rejoin_side = 0.0  # the side it turns on the spot to when no arc passes
         self._round_since: float | None = None  # looking round since, the way being closed
-        self._closed_since: float | None = None  # the way to this goal closed by marks since
-        self._retry_at: float | None = None  # when to plan again while it waits
+        self._rounds = 0  # looks round for this goal: one, then the goal is given up
         self._trust_unlooked_until = -math.inf
 
     def _request_plan(self) -> None:
@@ -162,12 +154,6 @@ class PathDrive:
     def poll(self) -> DriveOutcome:
         if self._round_since is not None:
             return self._look_round()
-        if self._retry_at is not None:
-            if self.clock.now() < self._retry_at:
-                self.base.stop()
-                return DriveOutcome(Status.RUNNING, "the way is closed by what it sees: waiting")
-            self._retry_at = None
-            self._request_plan()
         if self._plan_call is not None:
             if not self._plan_call.done():
                 return DriveOutcome(Status.RUNNING, "planning")
@@ -178,8 +164,9 @@ class PathDrive:
                 self.base.stop()
                 return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
             if not plan.path:
-                if plan.closed_by_marks and (waiting := self._wait_for_the_way()) is not None:
-                    return waiting
+                if plan.closed_by_marks and not self._rounds and not self._looked_round():
+                    self._round_since, self._rounds = self.clock.now(), 1
+                    return self._look_round()
                 self.base.stop()
                 why = " (obstacles the map does not have close the way)" * plan.closed_by_marks
                 return DriveOutcome(
@@ -342,28 +329,15 @@ class PathDrive:
             self._rejoin_side = 1.0 if math.sin(bearing) >= 0.0 else -1.0
         return 0.0, self._rejoin_side * max_angular / 2.0
 
-    def _wait_for_the_way(self) -> DriveOutcome | None:
-        """The plan found no way past the marks, the map alone has one: look round first,
-        then wait and plan again; None once the goal is to be given up."""
-        now = self.clock.now()
+    def _looked_round(self) -> bool:
+        """Whether the floor round the robot was looked at lately (a look round, or the
+        last goal's: the next goal from the same spot need not turn again)."""
+        assert self.layer is not None
         pose = self.base.pose()
-        if self._gave_up is not None:
-            x, y, when = self._gave_up
-            if (
-                now - when <= GAVE_UP_MEMORY
-                and math.dist((x, y), (pose.x, pose.y)) <= GAVE_UP_RADIUS
-            ):
-                return None
-        if self._closed_since is None:
-            self._closed_since = now
-            self._round_since = now
-            return self._look_round()
-        if now - self._closed_since - ROUND_SECONDS < CLOSED_WAIT:
-            self._retry_at = now + CLOSED_RETRY
-            self.base.stop()
-            return DriveOutcome(Status.RUNNING, "the way is closed by what it sees: waiting")
-        self._gave_up = (pose.x, pose.y, now)
-        return None
+        seen = self.layer.looked_fraction(
+            pose.x, pose.y, ROUND_RING, self.clock.now(), within=ROUND_MEMORY
+        )
+        return seen >= ROUND_SEEN
 
     def _look_round(self) -> DriveOutcome:
         """Turn once on the spot (frames keep coming: rays clear what has gone and mark

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
+from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
 PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own obstacle
@@ -286,6 +286,24 @@ class ObstacleLayer:
         cx, cy = self._centres(stale, rows, cols)
         inside = np.hypot(cx - x, cy - y) <= radius
         return np.stack([cx[inside], cy[inside]], axis=1)
+
+    def looked_fraction(
+        self, x: float, y: float, ring: tuple[float, float], now: float, within: float
+    ) -> float:
+        """The fraction of the free floor (on the prior map) in the ring round (x, y) that a
+        ray passed over in the last `within` s (1.0 with no free floor there)."""
+        inner, outer = ring
+        rows, cols = self._window(x, y, outer)
+        cx, cy = np.meshgrid(
+            self.frame.origin_x + (np.arange(cols.start, cols.stop) + 0.5) * self.frame.resolution,
+            self.frame.origin_y + (np.arange(rows.start, rows.stop) + 0.5) * self.frame.resolution,
+        )
+        distance = np.hypot(cx - x, cy - y)
+        floor = (distance >= inner) & (distance <= outer) & (self.prior.data[rows, cols] == FREE)
+        if not floor.any():
+            return 1.0
+        looked = (now - self.marks.looked_at[rows, cols]) <= within
+        return float((looked & floor).sum() / floor.sum())
 
     def summary(self, now: float) -> dict[str, int]:
         return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}
