@@ -14,6 +14,7 @@ from nava3_bt.bench.executors import ProcessExecutor
 from nava3_bt.bench.protocol import TIMING_FIELDS, Method, sample_start, world_and_map
 from nava3_bt.bench.task_file import TaskFileError, load_suite
 from nava3_bt.cli import main
+from nava3_bt.mission.context import MissionSettings
 
 MINI = """\
 name: mini
@@ -157,35 +158,43 @@ def test_mini_suite_end_to_end(mini_run: Path) -> None:
     assert image is not None and image.shape[0] > 200 and image.std() > 5
 
 
-def test_a_rerun_resumes(mini_run: Path, capsys) -> None:
-    suite = load_suite(
-        str(Path(json.loads((mini_run / "results.json").read_text())["suite_source"]))
-    )
-    lines = (mini_run / "episodes.jsonl").read_text().splitlines()
-    (mini_run / "episodes.jsonl").write_text(
-        "\n".join(lines[:-1]) + "\n" + lines[-1][:20]
-    )  # cut short
-    results = BenchRun(out=mini_run, suite=suite, methods=[Method()], episodes_per_task=2).run(
-        ProcessExecutor(workers=1)
-    )
+def test_a_rerun_resumes(tmp_path: Path, capsys) -> None:
+    # Its own short run: resuming does not depend on what the episodes did, and a rerun of
+    # a full-length episode is most of a minute.
+    suite = load_suite(str(_write(tmp_path, MINI)))
+    suite = type(suite)(name=suite.name, tasks=suite.tasks[:2], source=suite.source)
+    out = tmp_path / "short"
+    short = MissionSettings(mission_timeout=15.0)
+
+    def run(episodes: int = 1) -> dict:
+        return BenchRun(
+            out=out, suite=suite, methods=[Method()], episodes_per_task=episodes, settings=short
+        ).run(ProcessExecutor(workers=1))
+
+    run()
+    lines = (out / "episodes.jsonl").read_text().splitlines()
+    assert len(lines) == 2
+    (out / "episodes.jsonl").write_text(lines[0] + "\n" + lines[1][:20])  # cut short
+    results = run()
     assert results["timing"]["episodes_run"] == 1
-    assert "resuming: 5 of 6 episodes" in capsys.readouterr().err
-    assert _without_timing(_rows(mini_run))[:5] == _without_timing(
-        [json.loads(x) for x in lines[:5]]
-    )
+    assert "resuming: 1 of 2 episodes" in capsys.readouterr().err
+    assert _without_timing(_rows(out)) == _without_timing([json.loads(x) for x in lines])
     with pytest.raises(Exception, match="other episodes_per_task"):
-        BenchRun(out=mini_run, suite=suite, methods=[Method()], episodes_per_task=3).run(
-            ProcessExecutor(workers=1)
-        )
+        run(episodes=3)
 
 
 def test_one_worker_gives_the_same_episodes_as_two(mini_run: Path, tmp_path: Path) -> None:
+    # One task's episodes (a seed comes from the task's name and the start's index, not
+    # from the order or the worker), against the same episodes run on two workers.
     suite = load_suite(str(_write(tmp_path, MINI)))
+    suite = type(suite)(name=suite.name, tasks=suite.tasks[:1], source=suite.source)
     out = tmp_path / "one"
     BenchRun(out=out, suite=suite, methods=[Method()], episodes_per_task=2).run(
         ProcessExecutor(workers=1)
     )
-    assert _without_timing(_rows(out)) == _without_timing(_rows(mini_run))
+    two = [r for r in _rows(mini_run) if r["task_id"] == suite.tasks[0].id]
+    assert len(two) == 2
+    assert _without_timing(_rows(out)) == _without_timing(two)
 
 
 def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
@@ -205,7 +214,7 @@ def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
     assert "a damaged results.json" in capsys.readouterr().err
 
 
-def test_ray_executor_on_a_local_ray(tmp_path: Path) -> None:
+def test_ray_executor_on_a_local_ray(mini_run: Path, tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="the ray extra is not installed")
     from nava3_bt.bench.executors import RayExecutor
 
@@ -218,8 +227,11 @@ def test_ray_executor_on_a_local_ray(tmp_path: Path) -> None:
         )
     finally:
         executor.close()
-    process = tmp_path / "process"
-    BenchRun(out=process, suite=suite, methods=[Method()], episodes_per_task=1).run(
-        ProcessExecutor(workers=1)
-    )
-    assert _without_timing(_rows(tmp_path / "ray")) == _without_timing(_rows(process))
+    # The first start of each task, as the process workers ran it.
+    process = [
+        r
+        for r in _rows(mini_run)
+        if r["start_index"] == 0 and r["task_id"] in {t.id for t in suite.tasks}
+    ]
+    assert len(process) == 2
+    assert _without_timing(_rows(tmp_path / "ray")) == _without_timing(process)
