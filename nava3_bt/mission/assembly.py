@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import gc
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -238,6 +239,14 @@ class Mission(abc.ABC):
         visitors: Sequence[py_trees.visitors.VisitorBase] = (),
         observers: Sequence[TickObserver] = (),
     ) -> MissionReport:
+        real_time = self.parts.sim_step is None
+        if real_time:
+            # Everything loaded so far (models, maps; in a test run, earlier tests' objects)
+            # is put out of the collector's reach: a full collection of it stops every
+            # thread for up to a second, longer than a driver's feedback watchdog (0.5 s)
+            # waits before it calls the base stale. (Freezing moves, it does not collect:
+            # a collection now would itself stall the driver's stream.)
+            gc.freeze()
         try:
             runner = MissionRunner(
                 root=self.root,
@@ -258,6 +267,8 @@ class Mission(abc.ABC):
             self.models.shutdown()
             self.compute.shutdown()
             self.close()
+            if real_time:
+                gc.unfreeze()
         return self.report(outcome)
 
     def _model_budget(self) -> float | None:
