@@ -54,6 +54,16 @@ class GridFrame:
             self.origin_y + (row + 0.5) * self.resolution,
         )
 
+    def centres_of(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """World (x, y) of the centres of cells (rows[i], cols[i]), as (N, 2)."""
+        return np.stack(
+            [
+                self.origin_x + (np.asarray(cols) + 0.5) * self.resolution,
+                self.origin_y + (np.asarray(rows) + 0.5) * self.resolution,
+            ],
+            axis=1,
+        )
+
     def contains_cell(self, row: int, col: int) -> bool:
         return 0 <= row < self.height and 0 <= col < self.width
 

@@ -188,6 +188,8 @@ class ObstacleLayer:
         already has. `standing`, with `within`: the marks of what stands (seen in
         `static_frames` frames, never on floor seen free just before) are kept while they
         hold, however long ago they were seen: only what moved there lapses sooner."""
+        if standing and within is None:
+            raise ValueError("standing keeps marks beyond `within`: give `within` with it")
         live = self._live(now)
         if within is not None:
             recent = (now - self.marks.seen_at) <= within
@@ -226,14 +228,11 @@ class ObstacleLayer:
             slice(max(0, col - cells), min(f.width, col + cells + 1)),
         )
 
-    def _centres(self, mask: np.ndarray, rows: slice, cols: slice) -> tuple[np.ndarray, np.ndarray]:
-        """Map coordinates of the centres of the cells set in `mask`, a window of the grid."""
-        f = self.frame
+    def _centres(self, mask: np.ndarray, rows: slice, cols: slice) -> np.ndarray:
+        """Map coordinates (N, 2) of the centres of the cells set in `mask`, a window of
+        the grid."""
         rr, cc = np.nonzero(mask)
-        return (
-            f.origin_x + (cc + cols.start + 0.5) * f.resolution,
-            f.origin_y + (rr + rows.start + 0.5) * f.resolution,
-        )
+        return self.frame.centres_of(rr + rows.start, cc + cols.start)
 
     def moving_near(self, x: float, y: float, radius: float, now: float) -> bool:
         """Whether a live mark within `radius` of (x, y) lies on floor seen free moments
@@ -257,8 +256,8 @@ class ObstacleLayer:
             window &= ~self.near_prior[rows, cols]
         if not window.any():
             return math.inf
-        cx, cy = self._centres(window, rows, cols)
-        nearest = float(np.hypot(cx - x, cy - y).min())
+        centres = self._centres(window, rows, cols)
+        nearest = float(np.hypot(centres[:, 0] - x, centres[:, 1] - y).min())
         return nearest if nearest <= reach else math.inf
 
     def marks_near(
@@ -273,7 +272,7 @@ class ObstacleLayer:
         window = self._live(now, rows, cols)
         if not near_map:
             window &= ~self.near_prior[rows, cols]
-        return np.stack(self._centres(window, rows, cols), axis=1)
+        return self._centres(window, rows, cols)
 
     def unlooked(self, x: float, y: float, radius: float, now: float, within: float) -> np.ndarray:
         """Centres (N, 2) of the free cells within `radius` of (x, y) that no ray has passed
@@ -283,9 +282,8 @@ class ObstacleLayer:
             return np.zeros((0, 2))
         stale = (now - self.marks.looked_at[rows, cols]) > within
         stale &= ~self.near_prior[rows, cols] & ~self._live(now, rows, cols)
-        cx, cy = self._centres(stale, rows, cols)
-        inside = np.hypot(cx - x, cy - y) <= radius
-        return np.stack([cx[inside], cy[inside]], axis=1)
+        centres = self._centres(stale, rows, cols)
+        return centres[np.hypot(centres[:, 0] - x, centres[:, 1] - y) <= radius]
 
     def looked_fraction(
         self, x: float, y: float, ring: tuple[float, float], now: float, within: float
