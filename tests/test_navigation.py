@@ -313,8 +313,49 @@ def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     status = rig.go((8.0, 2.0), 90.0)
     assert status == Status.SUCCESS, rig.messages[-5:]
     assert rig.sim.base.contacts == 0
-    assert "obstacle ahead, waiting" in rig.messages
+    assert "someone ahead, waiting" in rig.messages  # a person: waited for, not planned round
     assert rig.sim.base.true_pose().x > 7.5
+
+
+TWO_ROOMS = """\
+name: two rooms
+areas:
+  - id: west
+    label: West room
+    polygon: {min: [0.0, 0.0], max: [5.0, 4.0]}
+  - id: east
+    label: East room
+    polygon: {min: [5.0, 0.0], max: [10.0, 4.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
+  - {id: east, from: [10.0, 0.0], to: [10.0, 4.0]}
+  - {id: north, from: [10.0, 4.0], to: [0.0, 4.0]}
+  - {id: west, from: [0.0, 4.0], to: [0.0, 0.0]}
+  - {id: door-south, from: [5.0, 0.0], to: [5.0, 1.4]}
+  - {id: door-north, from: [5.0, 2.6], to: [5.0, 4.0]}
+"""
+
+
+def test_a_person_who_stops_in_the_door_is_waited_for_not_given_up_on(write_world) -> None:
+    """Someone walks into the only door as the robot comes up to it and stands there for
+    20 s. The robot waits for them (people walk on; the region behind them is the goal)
+    and goes through once they have; it once gave the goal up after 3 s of waiting and a
+    look round."""
+    rooms = load_world_file(write_world(TWO_ROOMS))
+    crowd = Crowd(
+        planner_grid=build_map(rooms).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.6, 0.6), pause=Span(20.0, 20.0)),
+        rng=np.random.default_rng(0),
+    )
+    person = Person(x=7.0, y=3.3, radius=0.225, height=1.7, speed=0.6, path=[(5.0, 2.0)])
+    crowd.people.append(person)
+    legs = [[(7.0, 3.4)]]  # out of the door after the 20 s, then stays there
+    crowd._new_leg = lambda p: setattr(p, "path", legs.pop()) if legs else None
+    rig = Rig(rooms, start=Pose2D(1.5, 2.0, 0.0), crowd=crowd)
+    status = rig.go((8.5, 1.0), 60.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert "someone ahead, waiting" in rig.messages
+    assert rig.sim.base.contacts == 0
 
 
 def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(hall) -> None:

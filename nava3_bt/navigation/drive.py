@@ -25,7 +25,10 @@ from nava3_bt.workers import WorkerCall, WorkerPool
 Status = py_trees.common.Status
 Point2 = tuple[float, float]
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
-WAIT_SECONDS = 3.0  # something on the path (a person crossing): wait, then plan around it
+WAIT_SECONDS = 3.0  # something on the path that a new plan did not pass: wait, then replan
+# s waited for what moved onto the path (a person who stopped in a door, to talk): people
+# walk on, and giving the goal up costs the region behind them (the next is a minute away).
+MOVER_WAIT_SECONDS = 15.0
 STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
 DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
 CHECK_STEP = 0.05  # m between footprint checks along the path ahead
@@ -83,6 +86,7 @@ class PathDrive:
         self.layer = layer
         self.robot_radius = robot_radius
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
+        self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
         self._forget_checks()
         self.base = base
@@ -189,6 +193,7 @@ class PathDrive:
             ahead = self._clear_ahead(pose, now)
             if ahead is None:
                 self._blocked_since, self._planned_around = None, False
+                self._moving_ahead = False
             elif not self._planned_around and not self._moving_ahead:
                 # Something that stands, which the plan did not know of, lies on the path
                 # ahead: plan around it now, once (the layer has it); if the new path meets
@@ -224,34 +229,27 @@ class PathDrive:
         if ahead is not None and linear > 0.0:
             # Slow down when the first obstacle ahead is within twice the stopping distance.
             linear = min(linear, max(0.1, ahead))
-        if linear > 0.0 and self._arc_meets_something(pose, linear, angular, remaining, now):
-            # The path keeps its distance from what the map and the layer have, but the arc
-            # driven to rejoin it need not (after a look round, a stop, a pose correction,
-            # a corner the follower cut): rejoin it slowly, or turn on the spot first.
-            linear, angular = self._rejoin(pose, linear, remaining, now)
+        # The path keeps its distance from what the map and the layer have, but the arc
+        # driven to rejoin it need not (after a look round, a stop, a pose correction, a
+        # corner the follower cut): rejoin it slowly, or turn on the spot first.
+        refused = None  # what the arc would come too near, and how near it may come
+        if linear > 0.0:
+            solids = self._solids_near(pose, now)  # read once for every arc tried
+            limit = self._arc_limit(pose, solids)
+            if self._arc_clearance(pose, linear, angular, remaining, solids) < limit:
+                refused = solids, limit
+        if refused is not None:
+            linear, angular = self._rejoin(pose, linear, remaining, *refused)
         else:
             self._rejoin_side = 0.0
         self._speed = abs(linear)
         self.base.set_velocity(linear, angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
 
-    def _arc_meets_something(
-        self, pose: Pose2D, linear: float, angular: float, remaining: float, now: float
-    ) -> bool:
-        """Whether the footprint, driving this command for its braking distance (no farther
-        than the path goes), comes closer to a mapped obstacle or a live mark (those by
-        the map's obstacles included) than it is now and within ARC_MARGIN of touching it.
-        Only that far: the follower steers anew every tick, and a constant arc carried
-        farther curls into walls it never drives to."""
-        squares = self._solids_near(pose, now)
-        return self._arc_clearance(pose, linear, angular, remaining, squares) < self._arc_limit(
-            pose, squares
-        )
-
-    def _arc_limit(self, pose: Pose2D, squares: np.ndarray) -> float:
+    def _arc_limit(self, pose: Pose2D, solids: np.ndarray) -> float:
         """The clearance an arc from `pose` must keep: ARC_MARGIN beyond the footprint, or
         what the robot has now if it stands closer (it may leave, never come nearer)."""
-        here = float(_square_distances(np.array([[pose.x, pose.y]]), squares, self._cell)[0])
+        here = float(_square_distances(np.array([[pose.x, pose.y]]), solids, self._cell)[0])
         return min(here, self.robot_radius + ARC_MARGIN)
 
     def _arc_clearance(
@@ -260,16 +258,19 @@ class PathDrive:
         linear: float,
         angular: float,
         remaining: float,
-        squares: np.ndarray,
+        solids: np.ndarray,
     ) -> float:
-        """The least clearance of the footprint's centre along the arc (see
-        `_arc_meets_something`)."""
+        """The least clearance of the footprint's centre along the arc: driving this
+        command for its braking distance (no farther than the path goes). Only that far:
+        the follower steers anew every tick, and a constant arc carried farther curls into
+        walls it never drives to. An arc may not come nearer a mapped obstacle or a live
+        mark (those by the map's obstacles included) than `_arc_limit`."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
         steps = max(1, math.ceil(length / (linear * ARC_STEP)))
         yaws = pose.yaw + angular * ARC_STEP * np.arange(1, steps + 1)
         xs = pose.x + np.cumsum(linear * np.cos(yaws) * ARC_STEP)
         ys = pose.y + np.cumsum(linear * np.sin(yaws) * ARC_STEP)
-        return float(_square_distances(np.stack([xs, ys], axis=1), squares, self._cell).min())
+        return float(_square_distances(np.stack([xs, ys], axis=1), solids, self._cell).min())
 
     def _solids_near(self, pose: Pose2D, now: float) -> np.ndarray:
         """Centres (N, 2) of the cells an arc from `pose` could come near: the map's
@@ -280,41 +281,32 @@ class PathDrive:
             + self.robot_radius
             + ARC_MARGIN
         )
-        grid = self.planner.grid
-        f = grid.frame
+        f = self.planner.grid.frame
         cells = math.ceil(reach / f.resolution) + 1
         row, col = f.cell_of(pose.x, pose.y)
         rows = slice(max(0, row - cells), min(f.height, row + cells + 1))
         cols = slice(max(0, col - cells), min(f.width, col + cells + 1))
-        rr, cc = np.nonzero(grid.data[rows, cols] != FREE)
-        mapped = np.stack(
-            [
-                f.origin_x + (cc + cols.start + 0.5) * f.resolution,
-                f.origin_y + (rr + rows.start + 0.5) * f.resolution,
-            ],
-            axis=1,
-        )
+        rr, cc = np.nonzero(self._mapped[rows, cols])
+        mapped = f.centres_of(rr + rows.start, cc + cols.start)
         if self.layer is None:
             return mapped
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
         return np.concatenate([mapped, marks]) if len(marks) else mapped
 
     def _rejoin(
-        self, pose: Pose2D, linear: float, remaining: float, now: float
+        self, pose: Pose2D, linear: float, remaining: float, solids: np.ndarray, limit: float
     ) -> tuple[float, float]:
         """A command for when the follower's arc would meet something: of slower arcs that
         keep their distance, the one that ends nearest the point the follower steers for;
         with none, a turn on the spot, kept to one side until an arc passes (a side
         chosen anew every tick dithers for ever between two headings)."""
         assert self._follower is not None
-        squares = self._solids_near(pose, now)
-        limit = self._arc_limit(pose, squares)
         target = self._follower.path[self._follower.index]
         best, best_gap = None, math.inf
         max_angular = self._follower.settings.max_angular
         for speed in (min(linear, 0.3), min(linear, 0.15)):
             for turn in np.linspace(-max_angular, max_angular, REJOIN_TURNS):
-                if self._arc_clearance(pose, speed, float(turn), remaining, squares) < limit:
+                if self._arc_clearance(pose, speed, float(turn), remaining, solids) < limit:
                     continue
                 yaw = pose.yaw + turn * 0.5
                 end = (pose.x + speed * math.cos(yaw), pose.y + speed * math.sin(yaw))
@@ -353,15 +345,18 @@ class PathDrive:
         return DriveOutcome(Status.RUNNING, "looked round, planning again")
 
     def _wait_or_replan(self, now: float) -> DriveOutcome:
-        """Something stands on the path ahead: stop, wait a little (people walk on), then
-        plan around it with the live layer."""
+        """Something is on the path ahead: stop, wait (longer for what moved there: people
+        walk on), then plan around it with the live layer. The wait ends by itself once
+        the rays see the way clear."""
         self.base.stop()
         self._speed = 0.0
         self._last_progress = now  # waiting is not stalling
         if self._blocked_since is None:
             self._blocked_since = now
-        if now - self._blocked_since < WAIT_SECONDS:
-            return DriveOutcome(Status.RUNNING, "obstacle ahead, waiting")
+        patience = MOVER_WAIT_SECONDS if self._moving_ahead else WAIT_SECONDS
+        if now - self._blocked_since < patience:
+            what = "someone" if self._moving_ahead else "obstacle"
+            return DriveOutcome(Status.RUNNING, f"{what} ahead, waiting")
         self._blocked_since = None
         if self._replans >= self.max_replans:
             return DriveOutcome(Status.FAILURE, "path blocked by an obstacle the map does not have")
@@ -399,7 +394,9 @@ class PathDrive:
         if not len(blocked):
             return None
         x, y = points[blocked[0]]
-        self._moving_ahead = self.layer.moving_near(float(x), float(y), need, now)
+        # Once seen moving in, it stays a mover while it blocks the way: a person who has
+        # stood in a door for longer than the layer's `moved_in` is still waited for.
+        self._moving_ahead |= self.layer.moving_near(float(x), float(y), need, now)
         return float(along[blocked[0]]) - stopping
 
     def _samples_ahead(self, pose: Pose2D, horizon: float) -> tuple[np.ndarray, np.ndarray]:
