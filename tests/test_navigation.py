@@ -417,6 +417,58 @@ def test_marks_that_close_every_way_are_looked_at_again_before_the_goal_is_given
     assert rig.sim.base.contacts == 0
 
 
+CORRIDOR_BETWEEN_ROOMS = """\
+name: corridor between rooms
+areas:
+  - id: south
+    label: South room
+    polygon: {min: [0.0, 0.0], max: [10.0, 3.0]}
+  - id: corridor
+    label: Corridor
+    polygon: {min: [0.0, 3.0], max: [10.0, 4.8]}
+  - id: north
+    label: North room
+    polygon: {min: [0.0, 4.8], max: [10.0, 8.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
+  - {id: east, from: [10.0, 0.0], to: [10.0, 8.0]}
+  - {id: north, from: [10.0, 8.0], to: [0.0, 8.0]}
+  - {id: west, from: [0.0, 8.0], to: [0.0, 0.0]}
+  - {id: south-room-west, from: [0.0, 3.0], to: [1.0, 3.0]}
+  - {id: south-room-east, from: [2.0, 3.0], to: [10.0, 3.0]}
+  - {id: north-room-west, from: [0.0, 4.8], to: [8.0, 4.8]}
+  - {id: north-room-east, from: [9.0, 4.8], to: [10.0, 4.8]}
+"""
+
+
+def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_at_once(
+    write_world,
+) -> None:
+    """Unmapped crates close a corridor on both sides of the robot. It looks round once,
+    gives the first goal up, and gives the next one (the other way, from the same spot) up
+    without turning round again: the floor behind the corridor's walls, which no camera
+    there could see, once counted as not looked at, and every goal cost a turn."""
+    world = load_world_file(write_world(CORRIDOR_BETWEEN_ROOMS))
+    truth = world
+    for n, x in enumerate((3.0, 7.0)):
+        crate = Solid(
+            id=f"unmapped/crate{n}", category="crate", kind="furniture",
+            box=Box(x, 3.9, 0.0, 0.0, (0.4, 1.8, 0.8)), color=(0.62, 0.46, 0.30),
+        )  # fmt: skip
+        truth = dataclasses.replace(truth, solids=(*truth.solids, crate))
+    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
+    rig.drive.start((1.5, 3.9))
+    assert rig.drive_for(60.0) == Status.FAILURE
+    assert "no way past what it sees: looking round" in rig.messages
+    rig.messages.clear()
+    rig.drive.start((8.5, 3.9))
+    status = rig.drive_for(60.0)
+    rig.compute.shutdown()
+    assert status == Status.FAILURE
+    assert "no way past what it sees: looking round" not in rig.messages, rig.messages[-3:]
+    assert rig.sim.base.contacts == 0
+
+
 def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:
     """In the office's Meeting Room A, squeezed between a chair and the door's jamb (where
     the follower cut the corner in a bench episode), facing any of these ways: the arcs

@@ -288,20 +288,38 @@ class ObstacleLayer:
     def looked_fraction(
         self, x: float, y: float, ring: tuple[float, float], now: float, within: float
     ) -> float:
-        """The fraction of the free floor (on the prior map) in the ring round (x, y) that a
-        ray passed over in the last `within` s (1.0 with no free floor there)."""
+        """The fraction of the free floor in the ring round (x, y) that the prior map lets a
+        camera at (x, y) see, which a ray passed over in the last `within` s (1.0 with no
+        such floor). Floor behind a wall does not count: in a corridor it is most of the
+        ring, and a robot that had just looked round turned round again for every goal."""
         inner, outer = ring
         rows, cols = self._window(x, y, outer)
-        cx, cy = np.meshgrid(
-            self.frame.origin_x + (np.arange(cols.start, cols.stop) + 0.5) * self.frame.resolution,
-            self.frame.origin_y + (np.arange(rows.start, rows.stop) + 0.5) * self.frame.resolution,
-        )
-        distance = np.hypot(cx - x, cy - y)
-        floor = (distance >= inner) & (distance <= outer) & (self.prior.data[rows, cols] == FREE)
+        rr, cc = np.nonzero(self.prior.data[rows, cols] == FREE)
+        rr, cc = rr + rows.start, cc + cols.start
+        centres = self.frame.centres_of(rr, cc)
+        distance = np.hypot(centres[:, 0] - x, centres[:, 1] - y)
+        ring_cells = (distance >= inner) & (distance <= outer)
+        rr, cc, centres = rr[ring_cells], cc[ring_cells], centres[ring_cells]
+        floor = self._in_sight(x, y, centres)
         if not floor.any():
             return 1.0
-        looked = (now - self.marks.looked_at[rows, cols]) <= within
-        return float((looked & floor).sum() / floor.sum())
+        looked = (now - self.marks.looked_at[rr[floor], cc[floor]]) <= within
+        return float(looked.mean())
+
+    def _in_sight(self, x: float, y: float, targets: np.ndarray) -> np.ndarray:
+        """Whether the straight line from (x, y) to each target (N, 2) crosses no
+        non-free cell of the prior map (sampled every half cell)."""
+        if not len(targets):
+            return np.zeros(0, dtype=bool)
+        f = self.frame
+        longest = float(np.hypot(targets[:, 0] - x, targets[:, 1] - y).max())
+        steps = max(2, math.ceil(longest / (0.5 * f.resolution)))
+        along = np.linspace(0.0, 1.0, steps)[None, :]
+        xs = x + (targets[:, 0:1] - x) * along
+        ys = y + (targets[:, 1:2] - y) * along
+        cols = np.clip(np.floor((xs - f.origin_x) / f.resolution).astype(np.int64), 0, f.width - 1)
+        rows = np.clip(np.floor((ys - f.origin_y) / f.resolution).astype(np.int64), 0, f.height - 1)
+        return ~(self.prior.data[rows, cols] != FREE).any(axis=1)
 
     def summary(self, now: float) -> dict[str, int]:
         return {"unmapped_cells": int(self.marked(now).sum()), "updates": self.updates}
