@@ -249,7 +249,7 @@ class PathDrive:
     def _arc_limit(self, pose: Pose2D, solids: np.ndarray) -> float:
         """The clearance an arc from `pose` must keep: ARC_MARGIN beyond the footprint, or
         what the robot has now if it stands closer (it may leave, never come nearer)."""
-        here = float(_square_distances(np.array([[pose.x, pose.y]]), solids)[0])
+        here = float(_square_distances(np.array([[pose.x, pose.y]]), solids, self._cell)[0])
         return min(here, self.robot_radius + ARC_MARGIN)
 
     def _arc_clearance(
@@ -270,15 +270,11 @@ class PathDrive:
         yaws = pose.yaw + angular * ARC_STEP * np.arange(1, steps + 1)
         xs = pose.x + np.cumsum(linear * np.cos(yaws) * ARC_STEP)
         ys = pose.y + np.cumsum(linear * np.sin(yaws) * ARC_STEP)
-        return float(_square_distances(np.stack([xs, ys], axis=1), solids).min())
+        return float(_square_distances(np.stack([xs, ys], axis=1), solids, self._cell).min())
 
     def _solids_near(self, pose: Pose2D, now: float) -> np.ndarray:
-        """The squares (N, 3: centre x, y and half-side) an arc from `pose` could come near,
-        read once: the map's non-free cells grown by half a cell (the map marks a cell
-        whose centre an obstacle covers, so the obstacle may reach half a cell into the
-        free cells round it) and the live marks' cells as they are (a mark's cell holds
-        the point the camera saw; grown too, a mark one cell off a mapped chair's corner
-        left a door's 0.6 m channel no arc could pass)."""
+        """Centres (N, 2) of the cells an arc from `pose` could come near: the map's
+        non-free cells and the live marks (by the map's obstacles too), read once."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
@@ -292,11 +288,10 @@ class PathDrive:
         cols = slice(max(0, col - cells), min(f.width, col + cells + 1))
         rr, cc = np.nonzero(self._mapped[rows, cols])
         mapped = f.centres_of(rr + rows.start, cc + cols.start)
-        squares = [_with_half_side(mapped, self._cell)]
-        if self.layer is not None:
-            marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
-            squares.append(_with_half_side(marks, self._cell / 2.0))
-        return np.concatenate(squares)
+        if self.layer is None:
+            return mapped
+        marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
+        return np.concatenate([mapped, marks]) if len(marks) else mapped
 
     def _rejoin(
         self, pose: Pose2D, linear: float, remaining: float, solids: np.ndarray, limit: float
@@ -540,15 +535,15 @@ class BaseNavigationDrive:
         self.base.stop()
 
 
-def _with_half_side(centres: np.ndarray, half_side: float) -> np.ndarray:
-    return np.column_stack([centres.reshape(-1, 2), np.full(len(centres), half_side)])
-
-
-def _square_distances(points: np.ndarray, squares: np.ndarray) -> np.ndarray:
-    """For each point (K, 2), the distance to the nearest of the axis-aligned squares
-    (N, 3: centre x, y, half-side); inf with none."""
-    if not len(squares):
+def _square_distances(points: np.ndarray, centres: np.ndarray, side: float) -> np.ndarray:
+    """For each point (K, 2), a lower bound of the distance to what the grid cells of
+    `side` centred at `centres` (N, 2) hold: the distance to the cell grown by half a cell
+    (the map marks a cell whose centre an obstacle covers, so the obstacle may reach half a
+    cell into the free cells round it; the map's own clearance, quantised to whole cells,
+    made arcs along a wall pass or fail by where in a cell the robot stood). inf with no
+    cells."""
+    if not len(centres):
         return np.full(len(points), math.inf)
-    dx = np.maximum(np.abs(points[:, None, 0] - squares[None, :, 0]) - squares[None, :, 2], 0.0)
-    dy = np.maximum(np.abs(points[:, None, 1] - squares[None, :, 1]) - squares[None, :, 2], 0.0)
+    dx = np.maximum(np.abs(points[:, None, 0] - centres[None, :, 0]) - side, 0.0)
+    dy = np.maximum(np.abs(points[:, None, 1] - centres[None, :, 1]) - side, 0.0)
     return np.hypot(dx, dy).min(axis=1)
