@@ -543,6 +543,27 @@ def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
     assert abs(math.degrees(estimate.yaw - true.yaw)) < 2.0
 
 
+def test_a_robot_standing_still_is_corrected_again_only_once_it_has_moved(hall) -> None:
+    """AMCL's update_min_d: a robot standing still sees the same scene again; blended in
+    match after match, what moves in that scene (a person it waits for) walked the estimate
+    1 m off in a bench episode. A match is applied once the odometry has moved."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    localiser, first = _matched(hall, true, true)
+    assert first.accepted
+    fixed = localiser.correction
+    # From the same spot, a scan that puts the robot 0.15 m off (as a person's points can).
+    off = Pose2D(true.x + 0.15, true.y, true.yaw)
+    sim = Simulator(hall, start=off, robot=RobotSpec(radius=0.3))
+    points = depth_points(sim.camera.capture_depth(4), off, band=(0.08, 1.2))
+    match = match_scan(localiser.field, _to_base(points.scan, off), true, fixed, localiser.settings)
+    assert match.accepted and match.jump[0] > 0.1, match
+    localiser.accept(match)
+    assert localiser.correction == fixed  # standing still: not applied
+    moved = Pose2D(true.x - 0.15, true.y, true.yaw)  # the odometry has moved 0.15 m
+    localiser.accept(dataclasses.replace(match, odometry=moved))
+    assert localiser.correction != fixed
+
+
 def test_a_featureless_corridor_does_not_make_the_estimate_jump(write_world) -> None:
     world = load_world_file(write_world(CORRIDOR))
     true = Pose2D(12.0, 1.0, 0.0)  # looking down 12 m of identical walls

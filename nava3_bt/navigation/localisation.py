@@ -47,6 +47,12 @@ class MatchSettings:
     better_fit: float = 0.15  # how much better a large correction must fit than the estimate
     prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search
     prior_yaw: float = 15.0  # degrees
+    # Odometry travel between applied corrections (AMCL's update_min_d / update_min_a): a
+    # robot standing still sees the same scene again and learns nothing new, but each
+    # match of it was blended in, and one waiting 45 s for a person in a corridor was
+    # walked 1 m off by the person's points (mrb-04 under realistic-navigation).
+    update_xy: float = 0.1  # m
+    update_yaw: float = 6.0  # degrees
 
 
 @dataclass(frozen=True)
@@ -242,6 +248,7 @@ class DepthScanLocaliser:
         self.last: Match | None = None
         self._pending: Pose2D | None = None  # a large correction waiting for agreement
         self._agreeing = 0
+        self._applied_at: Pose2D | None = None  # the odometry of the last applied match
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
@@ -250,6 +257,13 @@ class DepthScanLocaliser:
         if not match.accepted:
             return
         s = self.settings
+        if self._applied_at is not None and match.odometry is not None:
+            since = self._applied_at
+            if since.distance_to(match.odometry) < s.update_xy and abs(
+                wrap_angle(match.odometry.yaw - since.yaw)
+            ) < math.radians(s.update_yaw):
+                return  # it has not moved since the last correction: nothing new
+        self._applied_at = match.odometry
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
         if large and match.quality - match.predicted_quality < s.better_fit:
             # The estimate fits the map about as well: another place that looks the same
