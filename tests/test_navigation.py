@@ -469,6 +469,47 @@ def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_a
     assert rig.sim.base.contacts == 0
 
 
+def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
+    write_world,
+) -> None:
+    """A crate the map does not have leaves one gap in the corridor, and a person walks
+    slowly through it, away from the robot. Planning round the crate finds the person in
+    the gap: the robot waits for them (what walks does not close a way for long) and goes
+    through once they are out. It once looked round, found the gap still closed and gave
+    the goal up, and with it every region behind the person (mrb-03, realistic-navigation)."""
+    world = load_world_file(write_world(CORRIDOR_BETWEEN_ROOMS))
+    crate = Solid(
+        id="unmapped/crate", category="crate", kind="furniture",
+        box=Box(5.0, 3.4, 0.0, 0.0, (2.4, 0.8, 0.8)), color=(0.62, 0.46, 0.30),
+    )  # fmt: skip
+    truth = dataclasses.replace(world, solids=(*world.solids, crate))
+    crowd = Crowd(
+        planner_grid=build_map(truth).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.2, 0.2), pause=Span(0.0, 0.0)),
+        rng=np.random.default_rng(0),
+    )
+    # Into the gap (x 3.8 to 6.2, y 3.8 to 4.8) from the west, towards the robot; a person
+    # who meets the robot there turns back and walks out slowly the way they came.
+    person = Person(x=2.5, y=4.3, radius=0.225, height=1.7, speed=0.4, path=[(6.0, 4.3)])
+    person.pause_left = 4.0
+    crowd.people.append(person)
+    legs = [[(1.5, 4.3), (1.5, 1.0)]]
+
+    def new_leg(p: Person) -> None:
+        if legs:
+            p.path, p.speed = legs.pop(), 0.12
+        else:
+            p.pause_left = 1e9  # stays there
+
+    crowd._new_leg = new_leg
+    rig = Rig(world, truth_world=truth, start=Pose2D(8.5, 3.9, math.pi), crowd=crowd)
+    status = rig.go((2.5, 3.9), 90.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert "someone in the way, waiting" in rig.messages
+    assert rig.sim.base.contacts == 0
+    assert rig.sim.base.true_pose().x < 3.0
+
+
 def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:
     """In the office's Meeting Room A, squeezed between a chair and the door's jamb (where
     the follower cut the corner in a bench episode), facing any of these ways: the arcs

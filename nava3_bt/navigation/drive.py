@@ -55,12 +55,21 @@ ROUND_SECONDS = 2.0 * math.pi / LOOK_TURN_RATE
 ROUND_RING = (1.0, 1.5)  # m: the ring round the robot whose floor a look round shows
 ROUND_MEMORY = 15.0  # s: a ring mostly looked at this recently was looked round already
 ROUND_SEEN = 0.6  # the fraction of the ring's floor that counts as looked round
+# When only what does not stand closes the way (a person walking through the one gap
+# between a box and a wall), the robot waits, planning again every REPLAN_SECONDS, for up
+# to MOVER_WAIT_SECONDS: given up at once, the goal was lost and, the way being closed for
+# every goal from there, so were all the regions behind the person within a second
+# (mrb-03, realistic-navigation). Waited out at one spot, the next goal from there is not
+# waited for again (WAITED_SPOT m, ROUND_MEMORY s).
+REPLAN_SECONDS = 1.0
+WAITED_SPOT = 0.5
 
 
 @dataclass(frozen=True)
 class Plan:
     path: list[Point2] | None
     closed_by_marks: bool = False  # no path, but the prior map alone has one
+    closed_by_movers: bool = False  # and one round the marks of what stands
 
 
 @dataclass
@@ -100,6 +109,8 @@ class PathDrive:
         self._replans = 0
         self._best_remaining = math.inf
         self._last_progress = 0.0
+        # Where and when a wait for movers closing the way ran out (kept across goals).
+        self._waited_out: tuple[float, float, float] | None = None
 
     def start(self, goal: Point2) -> None:
         self.goal = goal
@@ -120,6 +131,8 @@ class PathDrive:
         self._round_since: float | None = None  # looking round since, the way being closed
         self._rounds = 0  # looks round for this goal: one, then the goal is given up
         self._trust_unlooked_until = -math.inf
+        self._movers_since: float | None = None  # the way closed by movers since
+        self._replan_at: float | None = None  # waiting for them, plan again then
 
     def _request_plan(self) -> None:
         pose = self.base.pose()
@@ -153,11 +166,19 @@ class PathDrive:
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
                 return Plan(path)
-        return Plan(None, closed_by_marks=bool(self.planner.plan(start, goal)))
+        if not self.planner.plan(start, goal):
+            return Plan(None)
+        settled = self.layer.fused(
+            now, within=RECENT_SECONDS, unseen=False, standing=True, fleeting=False
+        )
+        movers = bool(GridPlanner(settled, self.planner.settings).plan(start, goal))
+        return Plan(None, closed_by_marks=True, closed_by_movers=movers)
 
     def poll(self) -> DriveOutcome:
         if self._round_since is not None:
             return self._look_round()
+        if self._replan_at is not None:
+            return self._wait_for_movers()
         if self._plan_call is not None:
             if not self._plan_call.done():
                 return DriveOutcome(Status.RUNNING, "planning")
@@ -167,6 +188,8 @@ class PathDrive:
             except Exception as exc:  # the planner raised in its worker: a failure, not a crash
                 self.base.stop()
                 return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
+            if not plan.path and plan.closed_by_movers and self._movers_wait_left():
+                return self._wait_for_movers()
             if not plan.path:
                 if plan.closed_by_marks and not self._rounds and not self._looked_round():
                     self._round_since, self._rounds = self.clock.now(), 1
@@ -176,6 +199,7 @@ class PathDrive:
                 return DriveOutcome(
                     Status.FAILURE, f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f}){why}"
                 )
+            self._movers_since = None
             self._follower = PurePursuit(plan.path)
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
@@ -320,6 +344,36 @@ class PathDrive:
             bearing = math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw
             self._rejoin_side = 1.0 if math.sin(bearing) >= 0.0 else -1.0
         return 0.0, self._rejoin_side * max_angular / 2.0
+
+    def _movers_wait_left(self) -> bool:
+        """Whether to wait on for movers that close the way (and plan again), counting the
+        wait from the first plan they closed."""
+        now, pose = self.clock.now(), self.base.pose()
+        if self._movers_since is None:
+            if self._waited_out is not None:
+                x, y, when = self._waited_out
+                if math.dist((x, y), (pose.x, pose.y)) < WAITED_SPOT and now - when < ROUND_MEMORY:
+                    return False
+            self._movers_since = now
+        if now - self._movers_since < MOVER_WAIT_SECONDS:
+            self._replan_at = now + REPLAN_SECONDS
+            return True
+        self._movers_since, self._waited_out = None, (pose.x, pose.y, now)
+        return False
+
+    def _wait_for_movers(self) -> DriveOutcome:
+        """Stand still until it is time to plan again (frames keep coming: the rays clear
+        where the person was)."""
+        assert self._replan_at is not None
+        now = self.clock.now()
+        self.base.stop()
+        self._speed = 0.0
+        self._last_progress = now  # waiting is not stalling
+        if now < self._replan_at:
+            return DriveOutcome(Status.RUNNING, "someone in the way, waiting")
+        self._replan_at = None
+        self._request_plan()
+        return DriveOutcome(Status.RUNNING, "planning")
 
     def _looked_round(self) -> bool:
         """Whether the floor round the robot was looked at lately (a look round, or the

@@ -182,20 +182,30 @@ class ObstacleLayer:
         return (age <= s.decay) | ((frames >= s.static_frames) & (age <= s.static_decay))
 
     def marked(
-        self, now: float, within: float | None = None, *, standing: bool = False
+        self,
+        now: float,
+        within: float | None = None,
+        *,
+        standing: bool = False,
+        fleeting: bool = True,
     ) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
         already has. `standing`, with `within`: the marks of what stands (seen in
         `static_frames` frames, never on floor seen free just before) are kept while they
-        hold, however long ago they were seen: only what moved there lapses sooner."""
+        hold, however long ago they were seen: only what moved there lapses sooner.
+        `fleeting=False`: only the marks of what stands (no person walking, nothing seen
+        for the first time a moment ago)."""
         if standing and within is None:
             raise ValueError("standing keeps marks beyond `within`: give `within` with it")
         live = self._live(now)
+        stands = self.marks.frames >= self.settings.static_frames
         if within is not None:
             recent = (now - self.marks.seen_at) <= within
             if standing:
-                recent |= self.marks.frames >= self.settings.static_frames
+                recent |= stands
             live &= recent
+        if not fleeting:
+            live &= stands
         return live & ~self.near_prior
 
     def fused(
@@ -205,13 +215,14 @@ class ObstacleLayer:
         unseen: bool = True,
         *,
         standing: bool = False,
+        fleeting: bool = True,
     ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
-        grow the marks by the unseen depth (their far sides were not seen); `within` and
-        `standing` as in `marked`."""
+        grow the marks by the unseen depth (their far sides were not seen); `within`,
+        `standing` and `fleeting` as in `marked`."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
-        marked = self.marked(now, within, standing=standing)
+        marked = self.marked(now, within, standing=standing, fleeting=fleeting)
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
