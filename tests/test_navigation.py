@@ -187,6 +187,9 @@ def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_arou
     assert min(stopped) >= 0.2  # it stopped at least 0.2 m before the box...
     assert min(gaps) > 0.05  # ...and passed it without touching
     assert any("planning around it" in m for m in rig.messages)
+    # A box is no person to wait for: one edge cell of its floor, seen from afar, once made
+    # it one (15 s of waiting at every unmapped box).
+    assert not any(m.startswith("someone") for m in rig.messages)
 
 
 @pytest.mark.parametrize("look", [True, False])
@@ -315,6 +318,26 @@ def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     assert rig.sim.base.contacts == 0
     assert "someone ahead, waiting" in rig.messages  # a person: waited for, not planned round
     assert rig.sim.base.true_pose().x > 7.5
+
+
+def test_a_person_standing_on_the_path_in_a_hall_is_passed_after_a_moment(hall) -> None:
+    """Someone walks onto the robot's way in the open hall and stands there talking. The
+    robot stops, gives them a moment (a crossing person has passed by then), then goes
+    round them; it once stood 15 s before every person met in a corridor."""
+    crowd = Crowd(
+        planner_grid=build_map(hall).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(1e9, 1e9)),
+        rng=np.random.default_rng(0),
+    )
+    person = Person(x=5.0, y=0.6, radius=0.225, height=1.7, speed=0.8, path=[(5.0, 2.0)])
+    crowd.people.append(person)
+    rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)
+    status = rig.go((9.0, 2.0), 90.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert any(m.startswith("someone ahead, planning around them") for m in rig.messages)
+    waited = sum(m == "someone ahead, waiting" for m in rig.messages) * 0.05
+    assert 4.0 <= waited <= 8.0, waited
 
 
 TWO_ROOMS = """\
@@ -475,8 +498,9 @@ def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
     """A crate the map does not have leaves one gap in the corridor, and a person walks
     slowly through it, away from the robot. Planning round the crate finds the person in
     the gap: the robot waits for them (what walks does not close a way for long) and goes
-    through once they are out. It once looked round, found the gap still closed and gave
-    the goal up, and with it every region behind the person (mrb-03, realistic-navigation)."""
+    through once they are out. Without the wait it looks round, finds the gap still closed
+    and gives the goal up, and with it every region behind the person (mrb-03,
+    realistic-navigation)."""
     world = load_world_file(write_world(CORRIDOR_BETWEEN_ROOMS))
     crate = Solid(
         id="unmapped/crate", category="crate", kind="furniture",
@@ -488,16 +512,15 @@ def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
         condition=PeopleCondition(count=0, speed=Span(0.2, 0.2), pause=Span(0.0, 0.0)),
         rng=np.random.default_rng(0),
     )
-    # Into the gap (x 3.8 to 6.2, y 3.8 to 4.8) from the west, towards the robot; a person
-    # who meets the robot there turns back and walks out slowly the way they came.
-    person = Person(x=2.5, y=4.3, radius=0.225, height=1.7, speed=0.4, path=[(6.0, 4.3)])
-    person.pause_left = 4.0
+    # In the gap (x 3.8 to 6.2, y 3.8 to 4.8), walking slowly away from the robot, for
+    # 13 s; then briskly on into the south room.
+    person = Person(x=6.1, y=4.3, radius=0.225, height=1.7, speed=0.2, path=[(3.3, 4.3)])
     crowd.people.append(person)
     legs = [[(1.5, 4.3), (1.5, 1.0)]]
 
     def new_leg(p: Person) -> None:
         if legs:
-            p.path, p.speed = legs.pop(), 0.12
+            p.path, p.speed = legs.pop(), 0.8
         else:
             p.pause_left = 1e9  # stays there
 

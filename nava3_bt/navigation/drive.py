@@ -26,9 +26,14 @@ Status = py_trees.common.Status
 Point2 = tuple[float, float]
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
 WAIT_SECONDS = 3.0  # something on the path that a new plan did not pass: wait, then replan
-# s waited for what moved onto the path (a person who stopped in a door, to talk): people
-# walk on, and giving the goal up costs the region behind them (the next is a minute away).
+# s waited, planning again every second, for people who close every way (one who stopped in
+# a door, to talk): people walk on, and giving the goal up costs the region behind them.
 MOVER_WAIT_SECONDS = 15.0
+# s waited for what moved onto the path before planning round it (a crossing person has
+# passed by then): standing 15 s before every person met in a corridor took a fifth of the
+# mission (ws-07, realistic-navigation: 55 of 300 s). Where no way passes them, the robot
+# waits for them on (MOVER_WAIT_SECONDS, below).
+MOVER_PASS_SECONDS = 5.0
 STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
 DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
 CHECK_STEP = 0.05  # m between footprint checks along the path ahead
@@ -188,7 +193,9 @@ class PathDrive:
             except Exception as exc:  # the planner raised in its worker: a failure, not a crash
                 self.base.stop()
                 return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
-            if not plan.path and plan.closed_by_movers and self._movers_wait_left():
+            # What closes the way walks (or a person seen walking in stands in it): wait.
+            movers = plan.closed_by_movers or (plan.closed_by_marks and self._moving_ahead)
+            if not plan.path and movers and self._movers_wait_left():
                 return self._wait_for_movers()
             if not plan.path:
                 if plan.closed_by_marks and not self._rounds and not self._looked_round():
@@ -401,13 +408,14 @@ class PathDrive:
     def _wait_or_replan(self, now: float) -> DriveOutcome:
         """Something is on the path ahead: stop, wait (longer for what moved there: people
         walk on), then plan around it with the live layer. The wait ends by itself once
-        the rays see the way clear."""
+        the rays see the way clear. Where no way passes a person, the drive waits for them
+        (`_movers_wait_left`)."""
         self.base.stop()
         self._speed = 0.0
         self._last_progress = now  # waiting is not stalling
         if self._blocked_since is None:
             self._blocked_since = now
-        patience = MOVER_WAIT_SECONDS if self._moving_ahead else WAIT_SECONDS
+        patience = MOVER_PASS_SECONDS if self._moving_ahead else WAIT_SECONDS
         if now - self._blocked_since < patience:
             what = "someone" if self._moving_ahead else "obstacle"
             return DriveOutcome(Status.RUNNING, f"{what} ahead, waiting")
@@ -416,10 +424,12 @@ class PathDrive:
             return DriveOutcome(Status.FAILURE, "path blocked by an obstacle the map does not have")
         self._replans += 1
         self._request_plan()
-        return DriveOutcome(
-            Status.RUNNING,
-            f"obstacle ahead, planning around it ({self._replans}/{self.max_replans})",
+        what = (
+            "someone ahead, planning around them"
+            if self._moving_ahead
+            else "obstacle ahead, planning around it"
         )
+        return DriveOutcome(Status.RUNNING, f"{what} ({self._replans}/{self.max_replans})")
 
     def _clear_ahead(self, pose: Pose2D, now: float) -> float | None:
         """Free distance along the path before the footprint would meet a live mark, beyond

@@ -246,11 +246,16 @@ class ObstacleLayer:
         return self.frame.centres_of(rr + rows.start, cc + cols.start)
 
     def moving_near(self, x: float, y: float, radius: float, now: float) -> bool:
-        """Whether a live mark within `radius` of (x, y) lies on floor seen free moments
-        before (something that moved there: wait for it rather than plan around it)."""
+        """Whether most live marks within `radius` of (x, y) lie on floor seen free moments
+        before (something that moved there: wait for it rather than plan around it). Most,
+        not any: a box's edge cells hold floor too, seen beside it from afar, and one such
+        cell made every unmapped box a person to wait for."""
         rows, cols = self._window(x, y, radius)
+        live = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
+        if not live.any():
+            return False
         moved = (now - self.marks.free_at[rows, cols]) <= self.settings.moved_in
-        return bool((self._live(now, rows, cols) & moved & ~self.near_prior[rows, cols]).any())
+        return bool(2 * (live & moved).sum() > live.sum())
 
     def clearance(
         self, x: float, y: float, reach: float, now: float, *, near_map: bool = False
