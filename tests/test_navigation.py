@@ -301,17 +301,37 @@ def test_a_target_deep_in_furniture_is_approached_as_close_as_the_map_allows(hal
     py_trees.tests.clear_blackboard()
 
 
-def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
+def _scripted_crowd(
+    world, person: Person, *, pause: float = 0.0, legs=(), speed: float | None = None
+) -> Crowd:
+    """A crowd of one `person` who walks their path, pauses `pause` s at its end, then walks
+    each of `legs` in turn (at `speed`, if given) and stays where the last one ends."""
     crowd = Crowd(
-        planner_grid=build_map(hall).grid,
-        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(0.0, 0.0)),
+        planner_grid=build_map(world).grid,
+        condition=PeopleCondition(
+            count=0, speed=Span(person.speed, person.speed), pause=Span(pause, pause)
+        ),
         rng=np.random.default_rng(0),
     )
+    crowd.people.append(person)
+    remaining = [list(leg) for leg in reversed(legs)]
+
+    def new_leg(p: Person) -> None:
+        if remaining:
+            p.path = remaining.pop()
+            p.speed = p.speed if speed is None else speed
+        else:
+            p.pause_left = 1e9  # stays there
+
+    crowd._new_leg = new_leg
+    return crowd
+
+
+def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     # One person walks across the robot's way, from the south wall to the north one.
     person = Person(x=4.0, y=0.6, radius=0.225, height=1.7, speed=0.6, path=[(4.0, 3.3)])
     person.pause_left = 6.0  # crosses when the robot, after its first look round, is near
-    crowd.people.append(person)
-    crowd._new_leg = lambda p: setattr(p, "pause_left", 1e9)  # then stays at the wall
+    crowd = _scripted_crowd(hall, person)  # then stays at the wall
     rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)
     status = rig.go((8.0, 2.0), 90.0)
     assert status == Status.SUCCESS, rig.messages[-5:]
@@ -324,13 +344,8 @@ def test_a_person_standing_on_the_path_in_a_hall_is_passed_after_a_moment(hall) 
     """Someone walks onto the robot's way in the open hall and stands there talking. The
     robot stops, gives them a moment (a crossing person has passed by then), then goes
     round them; it once stood 15 s before every person met in a corridor."""
-    crowd = Crowd(
-        planner_grid=build_map(hall).grid,
-        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(1e9, 1e9)),
-        rng=np.random.default_rng(0),
-    )
     person = Person(x=5.0, y=0.6, radius=0.225, height=1.7, speed=0.8, path=[(5.0, 2.0)])
-    crowd.people.append(person)
+    crowd = _scripted_crowd(hall, person, pause=1e9)
     rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0), crowd=crowd)
     status = rig.go((9.0, 2.0), 90.0)
     assert status == Status.SUCCESS, rig.messages[-5:]
@@ -365,15 +380,9 @@ def test_a_person_who_stops_in_the_door_is_waited_for_not_given_up_on(write_worl
     and goes through once they have; it once gave the goal up after 3 s of waiting and a
     look round."""
     rooms = load_world_file(write_world(TWO_ROOMS))
-    crowd = Crowd(
-        planner_grid=build_map(rooms).grid,
-        condition=PeopleCondition(count=0, speed=Span(0.6, 0.6), pause=Span(20.0, 20.0)),
-        rng=np.random.default_rng(0),
-    )
     person = Person(x=7.0, y=3.3, radius=0.225, height=1.7, speed=0.6, path=[(5.0, 2.0)])
-    crowd.people.append(person)
-    legs = [[(7.0, 3.4)]]  # out of the door after the 20 s, then stays there
-    crowd._new_leg = lambda p: setattr(p, "path", legs.pop()) if legs else None
+    # Out of the door after the 20 s, then stays there.
+    crowd = _scripted_crowd(rooms, person, pause=20.0, legs=[[(7.0, 3.4)]])
     rig = Rig(rooms, start=Pose2D(1.5, 2.0, 0.0), crowd=crowd)
     status = rig.go((8.5, 1.0), 60.0)
     assert status == Status.SUCCESS, rig.messages[-5:]
@@ -507,24 +516,10 @@ def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
         box=Box(5.0, 3.4, 0.0, 0.0, (2.4, 0.8, 0.8)), color=(0.62, 0.46, 0.30),
     )  # fmt: skip
     truth = dataclasses.replace(world, solids=(*world.solids, crate))
-    crowd = Crowd(
-        planner_grid=build_map(truth).grid,
-        condition=PeopleCondition(count=0, speed=Span(0.2, 0.2), pause=Span(0.0, 0.0)),
-        rng=np.random.default_rng(0),
-    )
     # In the gap (x 3.8 to 6.2, y 3.8 to 4.8), walking slowly away from the robot, for
     # 13 s; then briskly on into the south room.
     person = Person(x=6.1, y=4.3, radius=0.225, height=1.7, speed=0.2, path=[(3.3, 4.3)])
-    crowd.people.append(person)
-    legs = [[(1.5, 4.3), (1.5, 1.0)]]
-
-    def new_leg(p: Person) -> None:
-        if legs:
-            p.path, p.speed = legs.pop(), 0.8
-        else:
-            p.pause_left = 1e9  # stays there
-
-    crowd._new_leg = new_leg
+    crowd = _scripted_crowd(truth, person, legs=[[(1.5, 4.3), (1.5, 1.0)]], speed=0.8)
     rig = Rig(world, truth_world=truth, start=Pose2D(8.5, 3.9, math.pi), crowd=crowd)
     status = rig.go((2.5, 3.9), 90.0)
     assert status == Status.SUCCESS, rig.messages[-5:]
