@@ -32,7 +32,7 @@ MOVER_WAIT_SECONDS = 15.0
 # s waited for what moved onto the path before planning round it (a crossing person has
 # passed by then): standing 15 s before every person met in a corridor took a fifth of the
 # mission (ws-07, realistic-navigation: 55 of 300 s). Where no way passes them, the robot
-# waits for them on (MOVER_WAIT_SECONDS, below).
+# waits for them on (MOVER_WAIT_SECONDS, above).
 MOVER_PASS_SECONDS = 5.0
 STOP_MARGIN = 0.3  # m kept between the footprint and an obstacle ahead, beyond braking
 DECELERATION = 0.5  # m/s^2 assumed for the braking distance (every profile brakes harder)
@@ -173,9 +173,7 @@ class PathDrive:
                 return Plan(path)
         if not self.planner.plan(start, goal):
             return Plan(None)
-        settled = self.layer.fused(
-            now, within=RECENT_SECONDS, unseen=False, standing=True, fleeting=False
-        )
+        settled = self.layer.fused(now, unseen=False, fleeting=False)
         movers = bool(GridPlanner(settled, self.planner.settings).plan(start, goal))
         return Plan(None, closed_by_marks=True, closed_by_movers=movers)
 
@@ -193,11 +191,11 @@ class PathDrive:
             except Exception as exc:  # the planner raised in its worker: a failure, not a crash
                 self.base.stop()
                 return DriveOutcome(Status.FAILURE, f"planning failed: {type(exc).__name__}: {exc}")
-            # What closes the way walks (or a person seen walking in stands in it): wait.
-            movers = plan.closed_by_movers or (plan.closed_by_marks and self._moving_ahead)
-            if not plan.path and movers and self._movers_wait_left():
-                return self._wait_for_movers()
             if not plan.path:
+                # What closes the way walks (or a person seen walking in stands in it): wait.
+                movers = plan.closed_by_movers or (plan.closed_by_marks and self._moving_ahead)
+                if movers and self._movers_wait_left():
+                    return self._wait_for_movers()
                 if plan.closed_by_marks and not self._rounds and not self._looked_round():
                     self._round_since, self._rounds = self.clock.now(), 1
                     return self._look_round()

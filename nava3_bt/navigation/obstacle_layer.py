@@ -252,8 +252,6 @@ class ObstacleLayer:
         cell made every unmapped box a person to wait for."""
         rows, cols = self._window(x, y, radius)
         live = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
-        if not live.any():
-            return False
         moved = (now - self.marks.free_at[rows, cols]) <= self.settings.moved_in
         return bool(2 * (live & moved).sum() > live.sum())
 
