@@ -21,6 +21,7 @@ from nava3_bt.navigation.localisation import (
     DepthScanLocaliser,
     LocalisedBase,
     Match,
+    MatchSettings,
     match_scan,
 )
 from nava3_bt.navigation.obstacle_layer import LayerMarks, ObstacleLayer
@@ -88,6 +89,9 @@ class LiveSensing:
         localiser = self.base.localiser
         estimate = localiser.correction.compose(odometry)
         correction = localiser.correction
+        # Read on the tick, with the correction: the match must search round the estimate
+        # the localiser had when the frame was taken.
+        search = localiser.search_settings() if isinstance(localiser, DepthScanLocaliser) else None
         self._call = self.compute.submit(
             "sensing",
             "depth",
@@ -97,10 +101,16 @@ class LiveSensing:
             estimate,
             correction,
             now,
+            search,
         )
 
     def _sense(
-        self, odometry: Pose2D, estimate: Pose2D, correction: Pose2D, now: float
+        self,
+        odometry: Pose2D,
+        estimate: Pose2D,
+        correction: Pose2D,
+        now: float,
+        search: MatchSettings | None = None,
     ) -> SensingResult:
         frame = self.camera.capture_depth(self.decimation)
         points = depth_points(frame, estimate, band=self.layer.settings.band)
@@ -110,7 +120,7 @@ class LiveSensing:
         if isinstance(localiser, DepthScanLocaliser):
             match = match_scan(
                 localiser.field, _to_base(points.scan, estimate), odometry, correction,
-                localiser.settings, prior=localiser.accepted > 0,
+                search or localiser.settings, prior=localiser.accepted > 0,
             )  # fmt: skip
         return SensingResult(points=points, marks=marks, match=match, estimate=estimate)
 

@@ -12,6 +12,7 @@ submits scans and blends accepted corrections in. docs/navigation.md has the par
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Protocol
@@ -37,7 +38,16 @@ class MatchSettings:
     min_quality: float = 0.5  # share of scan points on the map at the best pose
     max_spread: float = 0.08  # m (std): near-best poses spread wider are not observed
     ambiguity: float = 0.02  # score below the best that still counts as near-best
-    blend: float = 0.5  # share of an accepted correction applied per update
+    # How far an accepted correction is applied: by how much the estimate and the match are
+    # each trusted (a Kalman gain). Odometry's error is a random walk in the distance and
+    # angle travelled since the last correction; a match's error is that of a stale map
+    # (a chair moved 0.3 m, matched, pulls the scan its way). A fixed half per update let
+    # the chairs round a meeting table walk the estimate 0.15 m off within a metre, into
+    # them (mrb-04, tea-06 under realistic-navigation).
+    drift_xy: float = 0.05  # m per square-root metre travelled
+    drift_yaw: float = 3.0  # degrees per square-root radian turned
+    measurement_xy: float = 0.05  # m (std) of one match
+    measurement_yaw: float = 1.5  # degrees (std)
     max_step_xy: float = 0.05  # m an accepted correction may move the estimate per update
     max_step_yaw: float = 1.5  # degrees
     snap_xy: float = 0.25  # m: a larger correction that repeats is taken whole (relocalised)
@@ -45,8 +55,13 @@ class MatchSettings:
     snap_agreement: int = 3  # consecutive matches that agree before a large correction
     first_fix_quality: float = 0.8  # the first accepted match this good is taken whole
     better_fit: float = 0.15  # how much better a large correction must fit than the estimate
-    prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search
+    prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search...
     prior_yaw: float = 15.0  # degrees
+    # ...narrowed to the estimate's own (its variance, above) once it is localised, but no
+    # narrower than this: a match 0.1 m off a well-localised estimate must fit clearly
+    # better than the estimate does (chairs moved since the map was made fit as well).
+    prior_floor_xy: float = 0.1  # m
+    prior_floor_yaw: float = 3.0  # degrees
     # Odometry travel between applied corrections (AMCL's update_min_d / update_min_a): a
     # robot standing still sees the same scene again and learns nothing new, but each
     # match of it was blended in, and one waiting 45 s for a person in a corridor was
@@ -249,6 +264,28 @@ class DepthScanLocaliser:
         self._pending: Pose2D | None = None  # a large correction waiting for agreement
         self._agreeing = 0
         self._applied_at: Pose2D | None = None  # the odometry of the last applied match
+        # The estimate's variance (m^2, rad^2) since the last applied match: unknown at the
+        # start, so the first matches count in full.
+        self.variance_xy = 1.0
+        self.variance_yaw = math.radians(30.0) ** 2
+
+    def search_settings(self) -> MatchSettings:
+        """The settings the next match searches with: the motion prior as wide as the
+        estimate is uncertain (`prior_floor_*` .. `prior_*`)."""
+        s = self.settings
+        xy = math.sqrt(self.variance_xy + s.measurement_xy**2)
+        yaw = math.degrees(math.sqrt(self.variance_yaw + math.radians(s.measurement_yaw) ** 2))
+        return dataclasses.replace(
+            s,
+            prior_xy=min(s.prior_xy, max(s.prior_floor_xy, xy)),
+            prior_yaw=min(s.prior_yaw, max(s.prior_floor_yaw, yaw)),
+        )
+
+    def _measured(self) -> None:
+        """A correction taken whole: the estimate is now as good as one match."""
+        s = self.settings
+        self.variance_xy = s.measurement_xy**2
+        self.variance_yaw = math.radians(s.measurement_yaw) ** 2
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
@@ -263,6 +300,12 @@ class DepthScanLocaliser:
                 wrap_angle(match.odometry.yaw - since.yaw)
             ) < math.radians(s.update_yaw):
                 return  # it has not moved since the last correction: nothing new
+        if self._applied_at is not None:  # odometry's error grows with what it travelled
+            since = self._applied_at
+            travelled = since.distance_to(match.odometry)
+            turned = abs(wrap_angle(match.odometry.yaw - since.yaw))
+            self.variance_xy += s.drift_xy**2 * travelled
+            self.variance_yaw += math.radians(s.drift_yaw) ** 2 * turned
         self._applied_at = match.odometry
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
         if large and match.quality - match.predicted_quality < s.better_fit:
@@ -276,6 +319,7 @@ class DepthScanLocaliser:
             # The first confident match localises the robot (a start pose that is off by
             # half a metre is the commonest case): nothing earlier to stay consistent with.
             self.correction = match.correction
+            self._measured()
             return
         if large:
             # A large error (a drifted start, a slip): relocalise at once, but only once
@@ -290,19 +334,24 @@ class DepthScanLocaliser:
             self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
+                self._measured()
             return
         self._pending, self._agreeing = None, 0
         # Blend in the robot's own frame (where it is, not about the odometry origin, where
         # a degree is a metre at 60 m), with a cap per update: no jumps mid-path.
         here = self.correction.compose(match.odometry)
         there = match.pose
-        w = s.blend
+        r_xy, r_yaw = s.measurement_xy**2, math.radians(s.measurement_yaw) ** 2
+        w = self.variance_xy / (self.variance_xy + r_xy)
+        w_yaw = self.variance_yaw / (self.variance_yaw + r_yaw)
+        self.variance_xy *= 1.0 - w
+        self.variance_yaw *= 1.0 - w_yaw
         dx, dy = w * (there.x - here.x), w * (there.y - here.y)
         step = math.hypot(dx, dy)
         if step > s.max_step_xy:
             dx, dy = dx * s.max_step_xy / step, dy * s.max_step_xy / step
         cap = math.radians(s.max_step_yaw)
-        turn = max(-cap, min(cap, w * wrap_angle(there.yaw - here.yaw)))
+        turn = max(-cap, min(cap, w_yaw * wrap_angle(there.yaw - here.yaw)))
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
         self.correction = moved.compose(_inverse(match.odometry))
 
