@@ -35,6 +35,7 @@ class MissionLeaf(py_trees.behaviour.Behaviour):
             max_replans=ctx.settings.max_replans,
             layer=ctx.layer,
             robot_radius=ctx.robot_radius,
+            limits=ctx.base_limits,
         )
 
     def fail(self, reason: str) -> Status:

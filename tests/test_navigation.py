@@ -104,6 +104,7 @@ class Rig:
             max_replans=3,
             layer=self.layer,
             robot_radius=0.3,
+            limits=self.sim.base.limits,
         )
         self.messages: list[str] = []
 
@@ -526,6 +527,66 @@ def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
     assert "someone in the way, waiting" in rig.messages
     assert rig.sim.base.contacts == 0
     assert rig.sim.base.true_pose().x < 3.0
+
+
+def test_the_arc_a_command_drives_is_predicted_from_the_velocity_the_base_has(hall) -> None:
+    """Just after a turn on the spot to look left, a command to drive off to the right first
+    swings further left: the base ramps to it at its acceleration limits. Checked as if the
+    base followed at once, that swing went unchecked, into the box the robot had looked
+    away from (tea-09, realistic-navigation)."""
+    rig = Rig(hall, start=Pose2D(3.0, 2.0, 0.0))
+    for _ in range(20):  # turning left on the spot, as it does to look
+        rig.base.set_velocity(0.0, 0.8)
+        rig.drive._measure_velocity()
+        rig.sim.step(0.05)
+    rig.drive._measure_velocity()
+    start = rig.base.pose()
+    predicted = rig.drive._arc(start, 0.5, -1.2, 0.3)
+    rig.drive.limits = None
+    instant = rig.drive._arc(start, 0.5, -1.2, 0.3)
+    driven = []
+    for _ in range(len(predicted)):
+        for _ in range(2):  # the predicted poses are ARC_STEP = 0.1 s apart
+            rig.base.set_velocity(0.5, -1.2)
+            rig.sim.step(0.05)
+        pose = rig.sim.base.true_pose()
+        driven.append((pose.x, pose.y))
+    rig.compute.shutdown()
+    driven = np.asarray(driven)
+    assert np.hypot(*(predicted - driven).T).max() < 0.03
+    steps = min(len(instant), len(driven))
+    assert np.hypot(*(instant[:steps] - driven[:steps]).T).max() > 0.06
+
+
+def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_little(hall) -> None:
+    """The chairs round a meeting table, moved since the map was made, fit a scan taken 0.1 m
+    off about as well as the truth: applied half at a time, match after match walked the
+    estimate into them (mrb-04, tea-06 under realistic-navigation). A localised estimate is
+    trusted as far as the odometry that carried it."""
+    stale = dataclasses.replace(
+        hall,
+        solids=tuple(
+            dataclasses.replace(s, box=dataclasses.replace(s.box, y=s.box.y - 0.1))
+            if s.id in ("cabinet", "sofa")
+            else s
+            for s in hall.solids
+        ),
+    )
+    start = Pose2D(3.5, 1.4, math.radians(60))  # facing the sofa, the cabinet and the wall
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+    fixed = localiser.correction.compose(start).distance_to(start)
+    for k in range(1, 5):  # looking round on the spot, a scan of the moved furniture each time
+        pose = Pose2D(start.x, start.y, start.yaw + math.radians(6.5 * k))
+        sim = Simulator(stale, start=pose, robot=RobotSpec(radius=0.3))
+        points = depth_points(sim.camera.capture_depth(4), pose, band=(0.08, 1.2))
+        scan = _to_base(points.scan, pose)
+        match = match_scan(
+            localiser.field, scan, pose, localiser.correction, localiser.search_settings()
+        )
+        localiser.accept(match)
+    error = localiser.correction.compose(pose).distance_to(pose)
+    assert error - fixed < 0.03, (fixed, error)  # applied half at a time: 0.06 m
 
 
 def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:

@@ -25,6 +25,7 @@ from nava3_bt.blackboard import mission_value, reset_mission_state
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase
 from nava3_bt.drivers.camera import Camera
+from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.drivers.robot_profile import NavigationProfile, RobotProfile
 from nava3_bt.errors import UserError
 from nava3_bt.frames import Pose2D
@@ -141,6 +142,7 @@ class MissionParts:
     navigation: NavigationProfile = field(default_factory=NavigationProfile)
     robot_radius: float = 0.3
     robot_height: float = 1.2
+    base_limits: BaseLimits | None = None  # the profile's: how fast the base follows a command
 
 
 class PathLength:
@@ -202,6 +204,7 @@ class Mission(abc.ABC):
             rng=np.random.default_rng(config.seed),
             layer=layer,
             robot_radius=parts.robot_radius,
+            base_limits=parts.base_limits,
         )
         if warning := gap_warning(settings, parts.camera.intrinsics):
             print(f"nava3: warning: {warning}", file=sys.stderr)  # allowed, but said

@@ -9,6 +9,7 @@ import numpy as np
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base
 from nava3_bt.drivers.camera import Camera
+from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
 from nava3_bt.models.breaker import Breaker
 from nava3_bt.models.interfaces import LocalView, PointingModel, ReasoningModel, RegionOption
@@ -67,6 +68,9 @@ class MissionContext:
     # What depth saw while driving (None: no live sensing) and the robot's footprint radius.
     layer: ObstacleLayer | None = None
     robot_radius: float = 0.3
+    # The base's velocity and acceleration limits: arcs are predicted with them (None: the
+    # base follows a command at once).
+    base_limits: BaseLimits | None = None
     # A leaf that finds the mission cannot go on (a tripped breaker) says why here; the
     # runner ends the mission with it after the tick.
     abort_reason: str = ""

@@ -94,6 +94,7 @@ class RobotMission(Mission):
                     navigation=self.profile.navigation,
                     robot_radius=self.profile.footprint_radius,
                     robot_height=self.profile.height,
+                    base_limits=self.profile.limits,
                 )
             )
         except BaseException:

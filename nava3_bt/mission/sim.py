@@ -145,6 +145,7 @@ class SimMission(Mission):
                     navigation=self._navigation(config),
                     robot_radius=self.profile.footprint_radius,
                     robot_height=self.profile.height,
+                    base_limits=self.profile.limits,
                 )
             )
         except BaseException:

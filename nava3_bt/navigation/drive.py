@@ -15,7 +15,8 @@ import py_trees
 
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
-from nava3_bt.frames import Pose2D
+from nava3_bt.drivers.motion_limits import BaseLimits
+from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.mapping.grid import FREE
 from nava3_bt.navigation.grid_planner import GridPlanner
 from nava3_bt.navigation.obstacle_layer import ObstacleLayer
@@ -24,6 +25,8 @@ from nava3_bt.workers import WorkerCall, WorkerPool
 
 Status = py_trees.common.Status
 Point2 = tuple[float, float]
+# Cell centres (N, 2) an arc must keep clear of, and how much nearer each counts (N,) m.
+Solids = tuple[np.ndarray, np.ndarray]
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
 WAIT_SECONDS = 3.0  # something on the path that a new plan did not pass: wait, then replan
 # s waited, planning again every second, for people who close every way (one who stopped in
@@ -46,7 +49,15 @@ RECENT_SECONDS = 1.5  # s: besides what stands, the marks a fallback plan still 
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
+# m more for the live marks away from the map (an unmapped box, a bag, a person): the layer
+# holds only the faces the camera saw, and the corner of a box turned away or the side of a
+# bag passed by is not there. At 0.02 m, 8 of 250 realistic-navigation episodes (b26)
+# touched such a thing beside the robot while the layer had it. Not for the map's own
+# obstacles (the planner keeps only 0.1 m from them: a wider margin refused the paths it
+# planned through doors).
+UNMAPPED_MARGIN = 0.05
 ARC_STEP = 0.1  # s between the poses checked along it
+ARC_HORIZON = 3.0  # s: the longest an arc is followed while the base's velocity ramps
 REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
 LOOK_SECONDS = 10.0
 LOOK_PATIENCE = 4.0  # s of looking (turning included) before space it cannot see is trusted
@@ -94,11 +105,17 @@ class PathDrive:
         max_replans: int,
         layer: ObstacleLayer | None = None,
         robot_radius: float = 0.3,
+        limits: BaseLimits | None = None,
     ) -> None:
         """`layer`: the live obstacle layer; with it, plans avoid what depth saw and the
-        path ahead is checked every tick (contact is a last resort, never the sensor)."""
+        path ahead is checked every tick (contact is a last resort, never the sensor).
+        `limits`: the base's acceleration limits, with which the arc a command drives is
+        predicted from the velocity odometry measures (None: the base follows at once)."""
         self.layer = layer
         self.robot_radius = robot_radius
+        self.limits = limits
+        self._odometry: tuple[float, Pose2D] | None = None  # the last poll's, for velocity
+        self._velocity = (0.0, 0.0)  # (linear, angular) measured between the last two polls
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
@@ -209,6 +226,7 @@ class PathDrive:
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
+        self._measure_velocity()
         pose = self.base.pose()
         if self._follower.done(pose):
             self.base.stop()
@@ -275,10 +293,25 @@ class PathDrive:
         self.base.set_velocity(linear, angular, command.lateral)
         return DriveOutcome(Status.RUNNING, f"driving, {remaining:.1f} m to go")
 
-    def _arc_limit(self, pose: Pose2D, solids: np.ndarray) -> float:
+    def _measure_velocity(self) -> None:
+        """The base's velocity from its odometry since the last poll (not the map pose: a
+        correction is no motion)."""
+        odometry = getattr(self.base, "odometry", self.base.pose)()
+        now = self.clock.now()
+        if self._odometry is not None and now > self._odometry[0]:
+            then, last = self._odometry
+            dt = now - then
+            heading = last.yaw + 0.5 * wrap_angle(odometry.yaw - last.yaw)
+            ahead = (odometry.x - last.x) * math.cos(heading) + (odometry.y - last.y) * math.sin(
+                heading
+            )
+            self._velocity = (ahead / dt, wrap_angle(odometry.yaw - last.yaw) / dt)
+        self._odometry = (now, odometry)
+
+    def _arc_limit(self, pose: Pose2D, solids: Solids) -> float:
         """The clearance an arc from `pose` must keep: ARC_MARGIN beyond the footprint, or
         what the robot has now if it stands closer (it may leave, never come nearer)."""
-        here = float(_square_distances(np.array([[pose.x, pose.y]]), solids, self._cell)[0])
+        here = float(_square_distances(np.array([[pose.x, pose.y]]), *solids, self._cell)[0])
         return min(here, self.robot_radius + ARC_MARGIN)
 
     def _arc_clearance(
@@ -287,28 +320,61 @@ class PathDrive:
         linear: float,
         angular: float,
         remaining: float,
-        solids: np.ndarray,
+        solids: Solids,
     ) -> float:
         """The least clearance of the footprint's centre along the arc: driving this
         command for its braking distance (no farther than the path goes). Only that far:
         the follower steers anew every tick, and a constant arc carried farther curls into
         walls it never drives to. An arc may not come nearer a mapped obstacle or a live
-        mark (those by the map's obstacles included) than `_arc_limit`."""
+        mark (those by the map's obstacles included; those away from it count
+        UNMAPPED_MARGIN nearer) than `_arc_limit`."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
-        steps = max(1, math.ceil(length / (linear * ARC_STEP)))
-        yaws = pose.yaw + angular * ARC_STEP * np.arange(1, steps + 1)
-        xs = pose.x + np.cumsum(linear * np.cos(yaws) * ARC_STEP)
-        ys = pose.y + np.cumsum(linear * np.sin(yaws) * ARC_STEP)
-        return float(_square_distances(np.stack([xs, ys], axis=1), solids, self._cell).min())
+        arc = self._arc(pose, linear, angular, length)
+        return float(_square_distances(arc, *solids, self._cell).min())
 
-    def _solids_near(self, pose: Pose2D, now: float) -> np.ndarray:
-        """Centres (N, 2) of the cells an arc from `pose` could come near: the map's
-        non-free cells and the live marks (by the map's obstacles too), read once."""
+    def _arc(self, pose: Pose2D, linear: float, angular: float, length: float) -> np.ndarray:
+        """Positions (K, 2), every ARC_STEP s, of the base driving the command from `pose`
+        for `length` m (`_ramp`)."""
+        if self.limits is None:
+            steps = max(1, math.ceil(length / (linear * ARC_STEP)))
+            speeds, turns = np.full(steps, linear), np.full(steps, angular)
+        else:
+            speeds, turns = self._ramp(linear, angular, length)
+        yaws = pose.yaw + np.cumsum(turns * ARC_STEP)
+        xs = pose.x + np.cumsum(speeds * np.cos(yaws) * ARC_STEP)
+        ys = pose.y + np.cumsum(speeds * np.sin(yaws) * ARC_STEP)
+        return np.stack([xs, ys], axis=1)
+
+    def _ramp(self, linear: float, angular: float, length: float) -> tuple[np.ndarray, np.ndarray]:
+        """Speeds and turn rates, every ARC_STEP s, of a base going from the velocity it has
+        to the command at its acceleration limits, until the command is reached and it has
+        driven `length` m: the arc a command drives begins as the one the base was on (just
+        after a turn to look, it swings on the way it turned, into what it looked away from)."""
+        assert self.limits is not None
+        dv = self.limits.max_linear_accel * ARC_STEP
+        dw = self.limits.max_angular_accel * ARC_STEP
+        v, w = self._velocity
+        speeds, turns, travelled = [], [], 0.0
+        while len(speeds) < ARC_HORIZON / ARC_STEP:
+            v += max(-dv, min(dv, linear - v))
+            w += max(-dw, min(dw, angular - w))
+            speeds.append(v)
+            turns.append(w)
+            travelled += abs(v) * ARC_STEP
+            if travelled >= length and abs(v - linear) < 1e-9 and abs(w - angular) < 1e-9:
+                break
+        return np.array(speeds), np.array(turns)
+
+    def _solids_near(self, pose: Pose2D, now: float) -> Solids:
+        """Centres (N, 2) of the cells an arc from `pose` could come near, the map's
+        non-free cells and the live marks (by the map's obstacles too), read once; and how
+        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
             + self.robot_radius
             + ARC_MARGIN
+            + UNMAPPED_MARGIN
         )
         f = self.planner.grid.frame
         cells = math.ceil(reach / f.resolution) + 1
@@ -318,12 +384,16 @@ class PathDrive:
         rr, cc = np.nonzero(self._mapped[rows, cols])
         mapped = f.centres_of(rr + rows.start, cc + cols.start)
         if self.layer is None:
-            return mapped
+            return mapped, np.zeros(len(mapped))
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
-        return np.concatenate([mapped, marks]) if len(marks) else mapped
+        mark_rows = np.floor((marks[:, 1] - f.origin_y) / f.resolution).astype(np.int64)
+        mark_cols = np.floor((marks[:, 0] - f.origin_x) / f.resolution).astype(np.int64)
+        unmapped = ~self.layer.near_prior[mark_rows, mark_cols]
+        nearer = np.concatenate([np.zeros(len(mapped)), UNMAPPED_MARGIN * unmapped])
+        return np.concatenate([mapped, marks]), nearer
 
     def _rejoin(
-        self, pose: Pose2D, linear: float, remaining: float, solids: np.ndarray, limit: float
+        self, pose: Pose2D, linear: float, remaining: float, solids: Solids, limit: float
     ) -> tuple[float, float]:
         """A command for when the follower's arc would meet something: of slower arcs that
         keep their distance, the one that ends nearest the point the follower steers for;
@@ -597,15 +667,17 @@ class BaseNavigationDrive:
         self.base.stop()
 
 
-def _square_distances(points: np.ndarray, centres: np.ndarray, side: float) -> np.ndarray:
+def _square_distances(
+    points: np.ndarray, centres: np.ndarray, nearer: np.ndarray, side: float
+) -> np.ndarray:
     """For each point (K, 2), a lower bound of the distance to what the grid cells of
-    `side` centred at `centres` (N, 2) hold: the distance to the cell grown by half a cell
-    (the map marks a cell whose centre an obstacle covers, so the obstacle may reach half a
-    cell into the free cells round it; the map's own clearance, quantised to whole cells,
-    made arcs along a wall pass or fail by where in a cell the robot stood). inf with no
-    cells."""
+    `side` centred at `centres` (N, 2) hold, each counted `nearer` (N,) m nearer: the
+    distance to the cell grown by half a cell (the map marks a cell whose centre an obstacle
+    covers, so the obstacle may reach half a cell into the free cells round it; the map's
+    own clearance, quantised to whole cells, made arcs along a wall pass or fail by where in
+    a cell the robot stood). inf with no cells."""
     if not len(centres):
         return np.full(len(points), math.inf)
     dx = np.maximum(np.abs(points[:, None, 0] - centres[None, :, 0]) - side, 0.0)
     dy = np.maximum(np.abs(points[:, None, 1] - centres[None, :, 1]) - side, 0.0)
-    return np.hypot(dx, dy).min(axis=1)
+    return (np.hypot(dx, dy) - nearer[None, :]).min(axis=1)
