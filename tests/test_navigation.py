@@ -563,15 +563,7 @@ def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_littl
     off about as well as the truth: applied half at a time, match after match walked the
     estimate into them (mrb-04, tea-06 under realistic-navigation). A localised estimate is
     trusted as far as the odometry that carried it."""
-    stale = dataclasses.replace(
-        hall,
-        solids=tuple(
-            dataclasses.replace(s, box=dataclasses.replace(s.box, y=s.box.y - 0.1))
-            if s.id in ("cabinet", "sofa")
-            else s
-            for s in hall.solids
-        ),
-    )
+    stale = _moved(hall, ("cabinet", "sofa"), -0.1)
     start = Pose2D(3.5, 1.4, math.radians(60))  # facing the sofa, the cabinet and the wall
     localiser, first = _matched(hall, start, start)
     assert first.accepted
@@ -587,6 +579,39 @@ def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_littl
         localiser.accept(match)
     error = localiser.correction.compose(pose).distance_to(pose)
     assert error - fixed < 0.03, (fixed, error)  # applied half at a time: 0.06 m
+
+
+def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(
+    hall,
+) -> None:
+    """The first confident match of a mission is taken whole (a start given half a metre
+    off), but only if it fits clearly better than the start: one reading of furniture moved
+    since the map was made fits about as well, and taken whole put the robot 0.24 m off a
+    start given exactly (mrb-04, realistic-navigation)."""
+    stale = _moved(hall, ("cabinet", "sofa"), -0.2)
+    true = Pose2D(3.5, 1.4, math.radians(90))  # the moved sofa and cabinet before the wall
+    localiser = DepthScanLocaliser(build_map(hall).grid)
+    sim = Simulator(stale, start=true, robot=RobotSpec(radius=0.3))
+    scan = _to_base(depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true)
+    match = match_scan(
+        localiser.field, scan, true, localiser.correction, localiser.settings, prior=False
+    )
+    assert match.accepted and match.jump[0] > 0.1, match
+    localiser.accept(match)
+    assert localiser.correction.compose(true).distance_to(true) <= 0.05 + 1e-9  # one capped step
+
+
+def _moved(world, ids: tuple[str, ...], dy: float):
+    """`world` with the furniture `ids` moved `dy` m along y since its map was made."""
+    return dataclasses.replace(
+        world,
+        solids=tuple(
+            dataclasses.replace(s, box=dataclasses.replace(s.box, y=s.box.y + dy))
+            if s.id in ids
+            else s
+            for s in world.solids
+        ),
+    )
 
 
 def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:

@@ -315,9 +315,13 @@ class DepthScanLocaliser:
             return
         self.accepted += 1
         self.quality = match.quality
-        if self.accepted == 1 and match.quality >= s.first_fix_quality:
+        better = match.quality - match.predicted_quality >= s.better_fit
+        if self.accepted == 1 and match.quality >= s.first_fix_quality and better:
             # The first confident match localises the robot (a start pose that is off by
             # half a metre is the commonest case): nothing earlier to stay consistent with.
+            # Only if it fits clearly better than the start pose given: one that fits as
+            # well is another reading of moved furniture (mrb-04: 0.24 m off from a start
+            # given exactly, the prediction fitting 0.90 of the points, the match 0.92).
             self.correction = match.correction
             self._measured()
             return
