@@ -386,9 +386,7 @@ class PathDrive:
         if self.layer is None:
             return mapped, np.zeros(len(mapped))
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
-        mark_rows = np.floor((marks[:, 1] - f.origin_y) / f.resolution).astype(np.int64)
-        mark_cols = np.floor((marks[:, 0] - f.origin_x) / f.resolution).astype(np.int64)
-        unmapped = ~self.layer.near_prior[mark_rows, mark_cols]
+        unmapped = self.layer.away_from_map(marks)
         nearer = np.concatenate([np.zeros(len(mapped)), UNMAPPED_MARGIN * unmapped])
         return np.concatenate([mapped, marks]), nearer
 

@@ -269,12 +269,19 @@ class DepthScanLocaliser:
         self.variance_xy = 1.0
         self.variance_yaw = math.radians(30.0) ** 2
 
+    @property
+    def _match_variances(self) -> tuple[float, float]:
+        """One match's variances (m^2, rad^2)."""
+        s = self.settings
+        return s.measurement_xy**2, math.radians(s.measurement_yaw) ** 2
+
     def search_settings(self) -> MatchSettings:
         """The settings the next match searches with: the motion prior as wide as the
         estimate is uncertain (`prior_floor_*` .. `prior_*`)."""
         s = self.settings
-        xy = math.sqrt(self.variance_xy + s.measurement_xy**2)
-        yaw = math.degrees(math.sqrt(self.variance_yaw + math.radians(s.measurement_yaw) ** 2))
+        r_xy, r_yaw = self._match_variances
+        xy = math.sqrt(self.variance_xy + r_xy)
+        yaw = math.degrees(math.sqrt(self.variance_yaw + r_yaw))
         return dataclasses.replace(
             s,
             prior_xy=min(s.prior_xy, max(s.prior_floor_xy, xy)),
@@ -283,9 +290,7 @@ class DepthScanLocaliser:
 
     def _measured(self) -> None:
         """A correction taken whole: the estimate is now as good as one match."""
-        s = self.settings
-        self.variance_xy = s.measurement_xy**2
-        self.variance_yaw = math.radians(s.measurement_yaw) ** 2
+        self.variance_xy, self.variance_yaw = self._match_variances
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
@@ -294,28 +299,25 @@ class DepthScanLocaliser:
         if not match.accepted:
             return
         s = self.settings
-        if self._applied_at is not None and match.odometry is not None:
-            since = self._applied_at
-            if since.distance_to(match.odometry) < s.update_xy and abs(
-                wrap_angle(match.odometry.yaw - since.yaw)
-            ) < math.radians(s.update_yaw):
-                return  # it has not moved since the last correction: nothing new
-        if self._applied_at is not None:  # odometry's error grows with what it travelled
+        if self._applied_at is not None:
             since = self._applied_at
             travelled = since.distance_to(match.odometry)
             turned = abs(wrap_angle(match.odometry.yaw - since.yaw))
+            if travelled < s.update_xy and turned < math.radians(s.update_yaw):
+                return  # it has not moved since the last correction: nothing new
+            # Odometry's error grows with what it travelled.
             self.variance_xy += s.drift_xy**2 * travelled
             self.variance_yaw += math.radians(s.drift_yaw) ** 2 * turned
         self._applied_at = match.odometry
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
-        if large and match.quality - match.predicted_quality < s.better_fit:
+        better = match.quality - match.predicted_quality >= s.better_fit
+        if large and not better:
             # The estimate fits the map about as well: another place that looks the same
             # (a second door, the next desk), not an error to correct.
             self._pending, self._agreeing = None, 0
             return
         self.accepted += 1
         self.quality = match.quality
-        better = match.quality - match.predicted_quality >= s.better_fit
         if self.accepted == 1 and match.quality >= s.first_fix_quality and better:
             # The first confident match localises the robot (a start pose that is off by
             # half a metre is the commonest case): nothing earlier to stay consistent with.
@@ -345,7 +347,7 @@ class DepthScanLocaliser:
         # a degree is a metre at 60 m), with a cap per update: no jumps mid-path.
         here = self.correction.compose(match.odometry)
         there = match.pose
-        r_xy, r_yaw = s.measurement_xy**2, math.radians(s.measurement_yaw) ** 2
+        r_xy, r_yaw = self._match_variances
         w = self.variance_xy / (self.variance_xy + r_xy)
         w_yaw = self.variance_yaw / (self.variance_yaw + r_yaw)
         self.variance_xy *= 1.0 - w
