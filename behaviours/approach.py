@@ -22,14 +22,15 @@ class Approach(MissionLeaf):
     obstacle the map does not have), try again from another side of the target before the
     target counts as seen but not reached."""
 
-    READS = ("target_position",)
-    WRITES = ()
+    READS = ("target_position", "region")
+    WRITES = ("regions_closed",)
 
     def initialise(self) -> None:
         ctx = self.context
         self._target = self.bb.target_position
         self._failed: list[float] = []  # bearings (from the target) of the sides that failed
         self._why = ""  # why the last side failed
+        self._closed = False  # whether obstacles the map lacks closed the way to a side
         self._drive: PathDrive | BaseNavigationDrive | None = None
         self._facing = False
         self._turn_started: float | None = None
@@ -106,7 +107,7 @@ class Approach(MissionLeaf):
                 return self.fail(f"stand-off search failed: {type(exc).__name__}: {exc}")
             goal = self._next_side(candidates)
             if goal is None and self._failed:
-                return self.fail(f"{self._why} (tried {len(self._failed)} sides)")
+                return self._unreached(f"{self._why} (tried {len(self._failed)} sides)")
             if goal is None:
                 x, y = self._target
                 return self.fail(
@@ -120,7 +121,7 @@ class Approach(MissionLeaf):
             if outcome.status == Status.RUNNING:
                 return outcome.status
             if outcome.status != Status.SUCCESS:
-                return self._another_side(outcome.reason)
+                return self._another_side(outcome.reason, outcome.way_closed)
             self._facing = True
         turn = turn_towards(self.context.base.pose(), self._target)
         if turn is not None:
@@ -137,15 +138,16 @@ class Approach(MissionLeaf):
         self.feedback_message = "at the target"
         return Status.SUCCESS
 
-    def _another_side(self, reason: str) -> Status:
+    def _another_side(self, reason: str, way_closed: bool) -> Status:
         """The way to this side failed: look for stand-offs again, on the map with what the
         live layer has seen since (the obstacle that blocked it), on another side."""
         assert self._drive is not None and self._drive.goal is not None
         gx, gy = self._drive.goal
         self._failed.append(math.atan2(gy - self._target[1], gx - self._target[0]))
         self._why = reason
+        self._closed |= way_closed
         if len(self._failed) >= SIDES:
-            return self.fail(reason if SIDES == 1 else f"{reason} (tried {SIDES} sides)")
+            return self._unreached(reason if SIDES == 1 else f"{reason} (tried {SIDES} sides)")
         self._drive.cancel()
         self._drive = None
         ctx = self.context
@@ -155,6 +157,14 @@ class Approach(MissionLeaf):
         self._search_standoffs(planner)
         self.feedback_message = f"approach blocked ({reason}); trying from another side"
         return Status.RUNNING
+
+    def _unreached(self, reason: str) -> Status:
+        """Seen, not reached: where live obstacles closed the way, the region is searched
+        again later (a person in the door walks on; from another side a box may not be in
+        the way)."""
+        if self._closed:
+            self.note_way_closed()
+        return self.fail(reason)
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID:

@@ -8,7 +8,7 @@ from nava3_bt.models.interfaces import ExplorationRecord
 
 class GoToWaypoint(MissionLeaf):
     READS = ("waypoint", "region")
-    WRITES = ("history",)
+    WRITES = ("history", "regions_closed")
 
     def initialise(self) -> None:
         self._drive = self.path_drive()
@@ -23,6 +23,8 @@ class GoToWaypoint(MissionLeaf):
                 *self.bb.history,
                 ExplorationRecord(region, tuple(self.bb.waypoint), outcome.reason),
             ]
+            if outcome.way_closed:
+                self.note_way_closed()
             return self.fail(outcome.reason)
         return outcome.status
 

@@ -38,6 +38,15 @@ class MissionLeaf(py_trees.behaviour.Behaviour):
             limits=ctx.base_limits,
         )
 
+    def note_way_closed(self) -> None:
+        """Obstacles the map lacks closed the way in the current region: SelectRegion comes
+        back to it later instead of counting it searched (needs `region` read and
+        `regions_closed` written)."""
+        region = self.bb.region
+        if region is not None:
+            closed = {**self.bb.regions_closed, region.label: self.context.clock.now()}
+            self.bb.regions_closed = closed
+
     def fail(self, reason: str) -> Status:
         self.feedback_message = reason
         return fail(self.bb, reason)

@@ -10,6 +10,13 @@ from nava3_bt.models.interfaces import RegionOption
 # An alternative candidate is looked for in its most likely regions only: the first target
 # had the whole building; a mission cannot search every region once per candidate.
 ALTERNATIVE_REGIONS = 3
+# A region whose way obstacles the map lacks closed (a person standing in its door, a box in
+# the corridor to it) is entered again once this long has passed, up to CLOSED_RETRIES more
+# times per candidate: counted searched, the search never came back to the target's own
+# room after a person stood in its door while the robot was there (tea-02,
+# realistic-navigation: every goal in it refused within a second, then timeout).
+CLOSED_RETRY_SECONDS = 30.0
+CLOSED_RETRIES = 2
 
 
 class SelectRegion(MissionLeaf):
@@ -17,9 +24,10 @@ class SelectRegion(MissionLeaf):
     otherwise take the highest-ranked region not yet searched for the current target (a
     large room without finer regions: its nearest part not yet searched). When
     none is left, the search moves to the goal's next candidate object (its regions searched
-    afresh); fails when no candidate is left."""
+    afresh); fails when no candidate is left. A region the live obstacles closed the way to
+    is not searched: it is taken again later (`regions_closed`)."""
 
-    READS = ("goal", "candidate_start")
+    READS = ("goal", "candidate_start", "regions_closed")
     WRITES = (
         "region",
         "regions_visited",
@@ -29,6 +37,7 @@ class SelectRegion(MissionLeaf):
         "search_exhausted",
         "goal",
         "candidate_start",
+        "regions_closed",
     )
 
     def update(self) -> Status:
@@ -46,16 +55,32 @@ class SelectRegion(MissionLeaf):
             # This candidate's regions are exhausted: search for the next one instead of failing.
             self.bb.goal = candidate_goal(goal, index + 1)
             self.bb.candidate_start = len(self.bb.regions_visited)
-        visited = list(self.bb.regions_visited)
+        if self._next_region(patient=False):
+            return Status.SUCCESS  # nothing else left: a closed region at once, not never
+        visited = list(self.bb.regions_visited)  # region searches, each candidate's apart
         self.bb.search_exhausted = True
         names = candidate_names(self.bb.goal)
         tried = f" for {len(names)} candidates ({', '.join(names)})" if len(names) > 1 else ""
         return self.fail(f"target not found after exploring {len(visited)} regions{tried}")
 
-    def _next_region(self) -> bool:
+    def _searched(self, patient: bool) -> list[str]:
+        """The regions entered for the current candidate, less those whose way was closed
+        and that are due another try (`patient`: only once CLOSED_RETRY_SECONDS have
+        passed since)."""
+        entered = list(self.bb.regions_visited[self.bb.candidate_start :])
+        now = self.context.clock.now()
+        due = {
+            label
+            for label, when in self.bb.regions_closed.items()
+            if entered.count(label) <= CLOSED_RETRIES
+            and (not patient or now - when >= CLOSED_RETRY_SECONDS)
+        }
+        return [label for label in entered if label not in due]
+
+    def _next_region(self, patient: bool = True) -> bool:
         """Enter the best region not yet searched for the current candidate, if any."""
         visited = list(self.bb.regions_visited)
-        searched = visited[self.bb.candidate_start :]
+        searched = self._searched(patient)
         goal = self.bb.goal
         ranked = goal.ranked_regions
         if candidate_index(goal) > 0:
@@ -75,6 +100,8 @@ class SelectRegion(MissionLeaf):
                 region = nearest_part(left, (pose.x, pose.y))
                 label = region.label
             self.bb.regions_visited = [*visited, label]
+            # Entered again, its closing is spent: only a new one brings it back.
+            self.bb.regions_closed = {k: v for k, v in self.bb.regions_closed.items() if k != label}
             self.bb.region = region
             self.bb.region_waypoints_left = self.context.settings.waypoints_per_region
             self.bb.switch_region = False

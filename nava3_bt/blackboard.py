@@ -41,7 +41,13 @@ KEYS: tuple[KeySpec, ...] = (
         "region",
         "RegionOption | None",
         ("SelectRegion",),
-        ("SampleWaypoint", "GoToWaypoint", "DecideContinueOrSwitch", "PickExplorationPoint"),
+        (
+            "SampleWaypoint",
+            "GoToWaypoint",
+            "Approach",
+            "DecideContinueOrSwitch",
+            "PickExplorationPoint",
+        ),
         "the region being explored",
     ),
     KeySpec(
@@ -119,6 +125,14 @@ KEYS: tuple[KeySpec, ...] = (
         ("PickExplorationPoint",),
         "waypoints explored and what happened there",
         initial=[],
+    ),
+    KeySpec(
+        "regions_closed",
+        "dict[str, float]",
+        ("GoToWaypoint", "Approach", "SelectRegion"),
+        ("SelectRegion",),
+        "regions whose way obstacles the map lacks closed, and when (s): searched again later",
+        initial={},
     ),
     KeySpec(
         "seen_floor",

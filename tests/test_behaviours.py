@@ -21,7 +21,7 @@ from nava3_bt.behaviours.point_target import PointTarget
 from nava3_bt.behaviours.project_to_world import ProjectToWorld
 from nava3_bt.behaviours.reason_goal import ReasonGoal
 from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
-from nava3_bt.behaviours.select_region import SelectRegion
+from nava3_bt.behaviours.select_region import CLOSED_RETRIES, CLOSED_RETRY_SECONDS, SelectRegion
 from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.room_parts import with_room_parts
 from nava3_bt.mission.context import MissionSettings
@@ -92,6 +92,39 @@ def test_select_region_takes_ranked_unvisited_regions_then_fails_with_a_reason(s
     assert run(SelectRegion(name="SelectRegion3", context=ctx), ctx) == Status.FAILURE
     assert state.failure_reason == "target not found after exploring 2 regions"
     assert state.search_exhausted
+
+
+def test_a_region_whose_way_was_closed_is_searched_again_later(state) -> None:
+    """Obstacles the map lacks closed the way into East (the drive leaves note it): the
+    search goes on in West, comes back to East, its best region, once the closing is
+    CLOSED_RETRY_SECONDS old, takes it at once when nothing else is left, and gives it up
+    after CLOSED_RETRIES more entries."""
+    north = RegionOption("North", "room", ((0.0, 10.0), (10.0, 10.0), (10.0, 12.0), (0.0, 12.0)))
+    ctx = make_context(settings=MissionSettings(waypoints_per_region=1))
+    ctx.regions.append(north)
+    state.goal = GoalInference("cup", "cup", ("East", "West", "North"), "scripted")
+    entered = []
+
+    def select(closed: bool) -> Status:
+        if closed:  # what GoToWaypoint or Approach writes when live marks close the way
+            state.regions_closed = {**state.regions_closed, state.region.label: ctx.clock.now()}
+        state.switch_region = True
+        status = run(SelectRegion(name=f"Select{len(entered)}", context=ctx), ctx)
+        if status == Status.SUCCESS:
+            entered.append(state.region.label)
+        return status
+
+    assert select(closed=False) == Status.SUCCESS
+    assert select(closed=True) == Status.SUCCESS  # East closed: West, not East again at once
+    ctx.clock.advance(CLOSED_RETRY_SECONDS)
+    assert select(closed=False) == Status.SUCCESS  # East's closing is old: back to it first
+    assert select(closed=True) == Status.SUCCESS  # closed again, too recently: North
+    assert select(closed=False) == Status.SUCCESS  # nothing else left: East at once
+    assert entered == ["East", "West", "East", "North", "East"]
+    assert CLOSED_RETRIES == 2  # East has had both its retries
+    assert select(closed=True) == Status.FAILURE
+    assert state.failure_reason == "target not found after exploring 5 regions"
+    assert state.regions_visited == entered
 
 
 def test_sample_waypoint_is_free_reachable_and_inside_the_region(state) -> None:

@@ -16,12 +16,14 @@ from shapely.geometry import Point
 
 from nava3_bt import blackboard
 from nava3_bt.behaviours.approach import Approach
+from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
 from nava3_bt.cli import main
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.frames import CameraIntrinsics, Pose2D
 from nava3_bt.mapping.grid import OCCUPIED, GridFrame, OccupancyGrid
 from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
+from nava3_bt.models.interfaces import RegionOption
 from nava3_bt.navigation.depth_points import depth_points
 from nava3_bt.navigation.drive import PathDrive
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
@@ -474,13 +476,8 @@ walls:
 """
 
 
-def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_at_once(
-    write_world,
-) -> None:
-    """Unmapped crates close a corridor on both sides of the robot. It looks round once,
-    gives the first goal up, and gives the next one (the other way, from the same spot) up
-    without turning round again: the floor behind the corridor's walls, which no camera
-    there could see, once counted as not looked at, and every goal cost a turn."""
+def _crated_corridor(write_world):
+    """The corridor between rooms with crates the map does not have across it at x = 3 and 7."""
     world = load_world_file(write_world(CORRIDOR_BETWEEN_ROOMS))
     truth = world
     for n, x in enumerate((3.0, 7.0)):
@@ -489,6 +486,39 @@ def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_a
             box=Box(x, 3.9, 0.0, 0.0, (0.4, 1.8, 0.8)), color=(0.62, 0.46, 0.30),
         )  # fmt: skip
         truth = dataclasses.replace(truth, solids=(*truth.solids, crate))
+    return world, truth
+
+
+def test_a_waypoint_whose_way_live_obstacles_close_notes_its_region_for_later(
+    write_world,
+) -> None:
+    """The crates close the way to the South room's door: GoToWaypoint fails (after a look
+    round) and notes the region as closed, so that the search comes back to it (a closed
+    way may open: a person walks on) rather than counting it searched."""
+    world, truth = _crated_corridor(write_world)
+    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
+    py_trees.tests.clear_blackboard()
+    state = blackboard.reset_mission_state("find the cup")
+    state.region = RegionOption(
+        "South room", "room", ((0.0, 0.0), (10.0, 0.0), (10.0, 3.0), (0.0, 3.0))
+    )
+    state.waypoint = (1.5, 1.5)
+    messages = rig.tick(GoToWaypoint(name="GoToWaypoint", context=rig.context()), 60.0)
+    assert "close the way" in state.failure_reason, messages[-3:]
+    assert list(state.regions_closed) == ["South room"]
+    assert state.regions_closed["South room"] == pytest.approx(rig.sim.clock.now(), abs=0.1)
+    assert rig.sim.base.contacts == 0
+    py_trees.tests.clear_blackboard()
+
+
+def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_at_once(
+    write_world,
+) -> None:
+    """Unmapped crates close a corridor on both sides of the robot. It looks round once,
+    gives the first goal up, and gives the next one (the other way, from the same spot) up
+    without turning round again: the floor behind the corridor's walls, which no camera
+    there could see, once counted as not looked at, and every goal cost a turn."""
+    world, truth = _crated_corridor(write_world)
     rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
     rig.drive.start((1.5, 3.9))
     assert rig.drive_for(60.0) == Status.FAILURE

@@ -92,6 +92,9 @@ class Plan:
 class DriveOutcome:
     status: Status
     reason: str = ""
+    # A failure because what the live layer holds (and the map lacks) closes every way:
+    # the goal may be reachable later, or from elsewhere (a person in a door walks on).
+    way_closed: bool = False
 
 
 class PathDrive:
@@ -219,7 +222,9 @@ class PathDrive:
                 self.base.stop()
                 why = " (obstacles the map does not have close the way)" * plan.closed_by_marks
                 return DriveOutcome(
-                    Status.FAILURE, f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f}){why}"
+                    Status.FAILURE,
+                    f"no path to ({self.goal[0]:.2f}, {self.goal[1]:.2f}){why}",
+                    way_closed=plan.closed_by_marks,
                 )
             self._movers_since = None
             self._follower = PurePursuit(plan.path)
@@ -487,7 +492,9 @@ class PathDrive:
             return DriveOutcome(Status.RUNNING, f"{what} ahead, waiting")
         self._blocked_since = None
         if self._replans >= self.max_replans:
-            return DriveOutcome(Status.FAILURE, "path blocked by an obstacle the map does not have")
+            return DriveOutcome(
+                Status.FAILURE, "path blocked by an obstacle the map does not have", way_closed=True
+            )
         self._replans += 1
         self._request_plan()
         what = (
