@@ -32,7 +32,6 @@ from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 from nava3_bt.visualisation.run_recording import read_recording
 
-START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
 TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short mission: real time costs test time
 GROOT2_PORT = 17781
 
@@ -67,31 +66,9 @@ class CanRobot:
         self.peer_robot.close()
 
 
-def test_a_mission_from_a_mapdir_through_the_can_driver(office_map: Path) -> None:
-    robot = CanRobot(START)
-    try:
-        mission = robot.mission(
-            RobotMissionConfig(
-                map_dir=office_map, robot="realman-can", instruction="I want a cup of coffee"
-            )
-        )
-        report = mission.run()
-    finally:
-        robot.close()
-    assert report.outcome == "success" and report.success, report.failure_reason
-    assert report.target_object == "coffee machine" and report.regions_visited[0] == "Tea Room"
-    truth = robot.sim.base.true_pose()
-    assert robot.world.solid("coffee_machine").footprint().distance(Point(truth.x, truth.y)) < 1.0
-    assert robot.sim.base.command == (0.0, 0.0, 0.0)
-    # No ground truth on a robot: the report has no such fields.
-    result = report.as_dict()
-    assert "navigation_error_m" not in result and "target_instance" not in result
-    assert result["simulated"] is False and result["world"] == str(office_map)
-
-
-def _cli_robot_run(office_map: Path, *flags: str) -> int:
+def _cli_robot_run(office_map: Path, *flags: str) -> tuple[int, CanRobot]:
     """`nava3 run --map ... --robot realman-can` with `flags`, through the CLI's own views
-    and recorders, on the CAN driver against its peer."""
+    and recorders, on the CAN driver against its peer: the exit code, and the robot."""
     robot_flags = ["--map", str(office_map), "--robot", "realman-can"]
     args = build_parser().parse_args(
         ["run", *robot_flags, "--instruction", "I want a cup of coffee", *flags]
@@ -106,17 +83,25 @@ def _cli_robot_run(office_map: Path, *flags: str) -> int:
                 seed=args.seed,
             )
         )
-        return run_mission(args, mission)
+        return run_mission(args, mission), robot
     finally:
         robot.close()
 
 
-def test_every_recorder_works_on_the_robot_path(office_map: Path, tmp_path: Path, capsys) -> None:
+def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
+    office_map: Path, tmp_path: Path, capsys
+) -> None:
+    """One real-time mission (real time costs test time) checks both the robot path from a
+    map directory and each recorder on it."""
     record, report_dir, rrd = tmp_path / "run.jsonl", tmp_path / "report", tmp_path / "run.rrd"
     flags = ["--view", "log", "--record", str(record), "--report", str(report_dir), "--json"]
     if shutil.which("rerun") or Path(".venv/bin/rerun").exists():
         flags += ["--rerun", str(rrd)]
-    assert _cli_robot_run(office_map, *flags) == 0
+    code, robot = _cli_robot_run(office_map, *flags)
+    assert code == 0
+    truth = robot.sim.base.true_pose()
+    assert robot.world.solid("coffee_machine").footprint().distance(Point(truth.x, truth.y)) < 1.0
+    assert robot.sim.base.command == (0.0, 0.0, 0.0)
     out = capsys.readouterr().out.splitlines()
     # The log view: a line per leaf step, mission-clock seconds from the mission's start.
     assert any("ReasonGoal" in line and line.startswith("[") for line in out)
@@ -124,6 +109,11 @@ def test_every_recorder_works_on_the_robot_path(office_map: Path, tmp_path: Path
     result = json.loads(out[-1])  # --json: the report, last
     assert result["success"] and result["robot"] == "realman-can" and not result["simulated"]
     assert result["target_position"] is not None and result["path_length_m"] > 0.5
+    assert result["target_object"] == "coffee machine"
+    assert result["regions_visited"][0] == "Tea Room"
+    # No ground truth on a robot: the report has no such fields.
+    assert "navigation_error_m" not in result and "target_instance" not in result
+    assert result["simulated"] is False and result["world"] == str(office_map)
     # --record, and nava3 replay of it.
     recording = read_recording(record)
     assert recording.header["world"] == str(office_map)
@@ -148,7 +138,7 @@ def test_the_live_view_and_groot2_work_on_the_robot_path(office_map: Path, capsy
     groot2 = importlib.util.find_spec("behaviortreepy") is not None
     if groot2:
         flags += ["--groot2", str(GROOT2_PORT)]
-    assert _cli_robot_run(office_map, *flags) == 0
+    assert _cli_robot_run(office_map, *flags)[0] == 0
     out = capsys.readouterr().out
     assert "\x1b[H\x1b[2J" in out and "NavA3" in out and "realman-can" in out
     assert "SUCCESS: 'I want a cup of coffee'" in out
