@@ -511,6 +511,29 @@ def test_a_waypoint_whose_way_live_obstacles_close_notes_its_region_for_later(
     py_trees.tests.clear_blackboard()
 
 
+def test_an_approach_whose_every_side_live_obstacles_close_notes_its_region(
+    write_world,
+) -> None:
+    """A target seen in the South room, but the crates close the corridor to its door: the
+    approach gives up (each side refused) and notes the region as closed, as GoToWaypoint
+    does, so that the search comes back to the target's room."""
+    world, truth = _crated_corridor(write_world)
+    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
+    py_trees.tests.clear_blackboard()
+    state = blackboard.reset_mission_state("find the cup")
+    state.region = RegionOption(
+        "Corridor", "room", ((0.0, 3.0), (10.0, 3.0), (10.0, 4.8), (0.0, 4.8))
+    )
+    state.target_position = (1.5, 1.5)
+    leaf = Approach(name="Approach", context=rig.context())
+    messages = rig.tick(leaf, 90.0)
+    assert leaf.status == Status.FAILURE, messages[-3:]
+    assert "close the way" in state.failure_reason
+    assert list(state.regions_closed) == ["Corridor"]
+    assert rig.sim.base.contacts == 0
+    py_trees.tests.clear_blackboard()
+
+
 def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_at_once(
     write_world,
 ) -> None:

@@ -291,8 +291,10 @@ class ObstacleLayer:
     def away_from_map(self, points: np.ndarray) -> np.ndarray:
         """Whether each point (N, 2) of the grid lies away from the map's obstacles (beyond
         PRIOR_MARGIN of them: not the map's own obstacle seen through a pose error)."""
-        rows, cols, _ = self._cells_in_grid(points[:, 0], points[:, 1])
-        return ~self.near_prior[rows, cols]
+        rows, cols, inside = self._cells_in_grid(points[:, 0], points[:, 1])
+        away = np.ones(len(points), dtype=bool)  # off the grid: nothing of the map is there
+        away[inside] = ~self.near_prior[rows, cols]
+        return away
 
     def unlooked(self, x: float, y: float, radius: float, now: float, within: float) -> np.ndarray:
         """Centres (N, 2) of the free cells within `radius` of (x, y) that no ray has passed
