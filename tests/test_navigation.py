@@ -19,7 +19,7 @@ from nava3_bt.behaviours.approach import Approach
 from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
 from nava3_bt.cli import main
 from nava3_bt.drivers.camera import RGBDFrame
-from nava3_bt.frames import CameraIntrinsics, Pose2D
+from nava3_bt.frames import CameraIntrinsics, Pose2D, wrap_angle
 from nava3_bt.mapping.grid import OCCUPIED, GridFrame, OccupancyGrid
 from nava3_bt.mission.context import MissionContext, MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
@@ -632,6 +632,35 @@ def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_littl
         localiser.accept(match)
     error = localiser.correction.compose(pose).distance_to(pose)
     assert error - fixed < 0.03, (fixed, error)  # applied half at a time: 0.06 m
+
+
+def test_a_yaw_error_from_panoramic_turns_without_a_match_is_corrected_after(hall) -> None:
+    """Two panoramic turns with a 2 % angular scale error put odometry 14 degrees off while
+    no scan could be matched (mrb-06 under realistic: an unmapped box filled the view). The
+    net yaw change of whole turns is nothing, and the estimate's variance grew only by it:
+    the next matches searched 3 degrees round a prediction 14 off and the robot drove off on
+    it. Odometry's error grows with the turning itself."""
+    start = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa, the cabinet and the wall
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+    narrow = localiser.search_settings().prior_yaw
+    steps = 80  # two turns at 5 Hz, nothing matched (too few points in view)
+    for k in range(1, steps + 1):
+        odometry = Pose2D(start.x, start.y, wrap_angle(start.yaw + 1.02 * 4 * math.pi * k / steps))
+        localiser.accept(match_scan(localiser.field, np.zeros((0, 2)), odometry,
+                                    localiser.correction, localiser.search_settings()))  # fmt: skip
+    assert localiser.search_settings().prior_yaw > 3 * narrow  # the search widened
+    for k in range(1, 5):  # then looking round a little, the wall, sofa and cabinet in view
+        true = Pose2D(start.x, start.y, start.yaw + math.radians(7.0 * k))
+        odometry = Pose2D(start.x, start.y, true.yaw + 1.02 * 4 * math.pi + math.radians(0.14 * k))
+        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
+        scan = _to_base(
+            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
+        )
+        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
+                                    localiser.search_settings()))  # fmt: skip
+    estimate = localiser.correction.compose(odometry)
+    assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
 
 
 def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(

@@ -25,6 +25,8 @@ from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.mapping.grid import FREE, OccupancyGrid
 
 COARSE_POINTS = 60  # scan points used by the wide search; the refinement uses all
+UNKNOWN_XY = 1.0  # m (std): the estimate before any match, and the most it can be off
+UNKNOWN_YAW = 30.0  # degrees (std)
 
 
 @dataclass(frozen=True)
@@ -141,7 +143,7 @@ def match_scan(
     the current one (`correction` composed with the odometry pose is the prediction)."""
     points = len(scan_base)
     if points < settings.min_points:
-        return Match(correction, 0.0, math.inf, False, points)
+        return Match(correction, 0.0, math.inf, False, points, odometry=odom_pose)
     predicted = correction.compose(odom_pose)
 
     def scores(
@@ -263,11 +265,16 @@ class DepthScanLocaliser:
         self.last: Match | None = None
         self._pending: Pose2D | None = None  # a large correction waiting for agreement
         self._agreeing = 0
-        self._applied_at: Pose2D | None = None  # the odometry of the last applied match
-        # The estimate's variance (m^2, rad^2) since the last applied match: unknown at the
-        # start, so the first matches count in full.
-        self.variance_xy = 1.0
-        self.variance_yaw = math.radians(30.0) ** 2
+        self._applied = False  # whether any match has been applied
+        # Odometry travel since the last applied match, summed match to match (at 5 Hz no
+        # step wraps): the net change since then reads two whole panoramic turns as none.
+        self._odometry: Pose2D | None = None
+        self._travelled = 0.0  # m
+        self._turned = 0.0  # rad
+        # The estimate's variance (m^2, rad^2): unknown at the start, so the first matches
+        # count in full; it grows with the odometry travelled and shrinks at each match.
+        self.variance_xy = UNKNOWN_XY**2
+        self.variance_yaw = math.radians(UNKNOWN_YAW) ** 2
 
     @property
     def _match_variances(self) -> tuple[float, float]:
@@ -288,6 +295,24 @@ class DepthScanLocaliser:
             prior_yaw=min(s.prior_yaw, max(s.prior_floor_yaw, yaw)),
         )
 
+    def _predict(self, odometry: Pose2D) -> None:
+        """Odometry's error grows with what it travels, matched or not: between two
+        accepted matches the search must widen (a 2 % angular scale error is 7 degrees
+        per panoramic turn)."""
+        last, self._odometry = self._odometry, odometry
+        if last is None:
+            return
+        s = self.settings
+        travelled = last.distance_to(odometry)
+        turned = abs(wrap_angle(odometry.yaw - last.yaw))
+        self._travelled += travelled
+        self._turned += turned
+        self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + s.drift_xy**2 * travelled)
+        self.variance_yaw = min(
+            math.radians(UNKNOWN_YAW) ** 2,
+            self.variance_yaw + math.radians(s.drift_yaw) ** 2 * turned,
+        )
+
     def _measured(self) -> None:
         """A correction taken whole: the estimate is now as good as one match."""
         self.variance_xy, self.variance_yaw = self._match_variances
@@ -296,19 +321,16 @@ class DepthScanLocaliser:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
         self.matches += 1
         self.last = match
+        self._predict(match.odometry)
         if not match.accepted:
             return
         s = self.settings
-        if self._applied_at is not None:
-            since = self._applied_at
-            travelled = since.distance_to(match.odometry)
-            turned = abs(wrap_angle(match.odometry.yaw - since.yaw))
-            if travelled < s.update_xy and turned < math.radians(s.update_yaw):
-                return  # it has not moved since the last correction: nothing new
-            # Odometry's error grows with what it travelled.
-            self.variance_xy += s.drift_xy**2 * travelled
-            self.variance_yaw += math.radians(s.drift_yaw) ** 2 * turned
-        self._applied_at = match.odometry
+        if self._applied and (
+            self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
+        ):
+            return  # it has not moved since the last correction: nothing new
+        self._applied = True
+        self._travelled = self._turned = 0.0
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
         better = match.quality - match.predicted_quality >= s.better_fit
         if large and not better:
