@@ -11,7 +11,13 @@ import pytest
 
 from nava3_bt.bench.bench_run import BenchRun
 from nava3_bt.bench.executors import ProcessExecutor
-from nava3_bt.bench.protocol import TIMING_FIELDS, Method, sample_start, world_and_map
+from nava3_bt.bench.protocol import (
+    TIMING_FIELDS,
+    Method,
+    episode_seed,
+    sample_start,
+    world_and_map,
+)
 from nava3_bt.bench.task_file import TaskFileError, load_suite
 from nava3_bt.cli import main
 from nava3_bt.mission.context import MissionSettings
@@ -135,6 +141,19 @@ def test_start_poses_are_free_outside_the_goal_area_and_seeded() -> None:
         tea.shape.contains(__import__("shapely").geometry.Point(p.x, p.y)) for p in starts
     )
     assert sample_start(world, planner, "coffee_machine", 3) == starts[3]
+
+
+def test_no_start_pose_is_in_a_pocket_the_robot_cannot_leave() -> None:
+    """The aisle between the workstation's two rows of chairs is free floor the footprint
+    fits on, but no path leads out of it: mra-02's first start stood there and the episode
+    searched the aisle until the time ran out."""
+    world, _, planner = world_and_map("office")
+    aisle = (2.876, 2.306)  # the start the old sampler drew for mra-02, start 0
+    assert planner.is_traversable(aisle) and not planner.in_open_floor(aisle)
+    assert not planner.reachable(aisle, (13.06, 9.7))  # the tea room: nowhere from there
+    assert planner.is_traversable((13.06, 9.7))
+    start = sample_start(world, planner, "tv_a", episode_seed(0, "mra-02", 0))
+    assert planner.in_open_floor((start.x, start.y)), start
 
 
 def test_mini_suite_end_to_end(mini_run: Path) -> None:

@@ -75,8 +75,8 @@ def goal_area(world: World, goal: str):
 
 
 def sample_start(world: World, planner: GridPlanner, goal: str, seed: int) -> Pose2D:
-    """A free pose anywhere on the floor outside the goal's area (single-room worlds: at least
-    2 m from the goal), heading uniform."""
+    """A free pose anywhere on the open floor (the largest connected free space) outside the
+    goal's area (single-room worlds: at least 2 m from the goal), heading uniform."""
     rng = np.random.default_rng(seed)
     area = goal_area(world, goal)
     footprint = world.solid(goal).footprint()
@@ -85,7 +85,9 @@ def sample_start(world: World, planner: GridPlanner, goal: str, seed: int) -> Po
     for _ in range(5000):
         x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
         point = Point(x, y)
-        if not world.footprint.contains(point) or not planner.is_traversable((x, y)):
+        # Not in a pocket the footprint cannot leave (the aisle between two rows of chairs):
+        # from there no goal is reachable and the episode measures nothing.
+        if not world.footprint.contains(point) or not planner.in_open_floor((x, y)):
             continue
         if single_room or area is None:
             if footprint.distance(point) < SINGLE_ROOM_MIN_DISTANCE:

@@ -225,7 +225,7 @@ class SimMission(Mission):
             area = areas[int(rng.integers(len(areas)))]
             x0, y0, x1, y1 = area.bounds
             x, y = float(rng.uniform(x0, x1)), float(rng.uniform(y0, y1))
-            if area.contains(Point(x, y)) and planner.is_traversable((x, y)):
+            if area.contains(Point(x, y)) and planner.in_open_floor((x, y)):
                 return Pose2D(x, y, float(rng.uniform(-math.pi, math.pi)))
         raise UserError(f"no free start pose found in world {self.world.name!r}")
 

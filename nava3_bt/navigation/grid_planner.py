@@ -52,6 +52,18 @@ class GridPlanner:
         cell = self._cell(point)
         return cell is not None and bool(self.traversable[cell])
 
+    def in_open_floor(self, point: Point2) -> bool:
+        """Whether the point lies in the largest connected free space: not in a pocket the
+        robot's footprint cannot leave (an aisle between two rows of chairs)."""
+        cell = self._cell(point)
+        if cell is None or not self.traversable[cell]:
+            return False
+        if not hasattr(self, "_largest"):
+            sizes = np.bincount(self._components.ravel())
+            sizes[0] = 0  # label 0: not traversable
+            self._largest = int(np.argmax(sizes))
+        return bool(self._components[cell] == self._largest)
+
     def nearest_traversable(self, point: Point2, max_distance: float = 0.6) -> Point2 | None:
         """The traversable cell centre nearest to `point` within max_distance, if any."""
         cell = self._cell(point)
