@@ -744,6 +744,34 @@ def test_the_virtual_scan_lies_on_a_wall_seen_through_range_noise() -> None:
     assert abs(float(np.median(scan[:, 0])) - 3.0) < 0.01
 
 
+def test_pixels_mixed_at_a_depth_edge_mark_nothing_between_the_surfaces() -> None:
+    """A person 2 m ahead before a wall 4 m ahead; at both edges of their silhouette a third
+    of the rows read a depth in between (stereo's flying pixels). Marked, each edge put a
+    streak of obstacles along the rays between person and wall, and the layer closed a
+    corridor with them (tea-01 under realistic). A pole one pixel wide stays."""
+    k = CameraIntrinsics(width=160, height=120, fx=151.5, fy=151.5, cx=79.5, cy=59.5)
+    rng = np.random.default_rng(5)
+    depth = np.full((120, 160), 4.0, np.float32)
+    depth[:, 70:90] = 2.0  # the person
+    depth[:, 30] = 2.5  # a pole
+    depth += (rng.standard_normal((120, 160)) * 0.002 * depth * depth).astype(np.float32)
+    for col in (69, 90):
+        rows = rng.random(120) < 0.3
+        depth[rows, col] = 2.0 + 2.0 * rng.uniform(0.1, 0.9, int(rows.sum()))
+    optical_in_base = np.array(
+        [[0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]
+    )
+    frame = RGBDFrame(
+        rgb=np.zeros((120, 160, 3), np.uint8), depth=depth, intrinsics=k,
+        base_from_camera=optical_in_base, timestamp=0.0,
+    )  # fmt: skip
+    points = depth_points(frame, Pose2D(0.0, 0.0, 0.0), band=(0.08, 1.4)).obstacles
+    ahead = points[:, 0]
+    between = (ahead > 2.1) & (ahead < 3.8) & ~((ahead > 2.4) & (ahead < 2.6))
+    assert not between.any(), points[between]
+    assert ((ahead > 2.4) & (ahead < 2.6)).sum() > 50  # the pole
+
+
 def test_the_distance_field_is_zero_on_a_surface_between_cells() -> None:
     # A wall filling x >= 1.0 m on a 5 cm grid: its surface is a cell boundary.
     frame = GridFrame(origin_x=0.0, origin_y=0.0, resolution=0.05, width=40, height=20)

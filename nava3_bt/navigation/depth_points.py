@@ -34,6 +34,31 @@ SURFACE_DEPTH = 0.15
 SURFACE_DEPTH_PER_M = 0.05
 
 
+# m, and m per m of range: a pixel this much nearer or farther than a neighbour is on
+# another surface (flying_pixels).
+FLYING_DEPTH = 0.05
+FLYING_DEPTH_PER_M = 0.03
+
+
+def flying_pixels(depth: np.ndarray) -> np.ndarray:
+    """Pixels whose depth lies apart from both neighbours' beside them and from a neighbour's
+    above or below: at a depth edge stereo matching mixes the two sides, and the pixel reads
+    a depth in between, on nothing. Left in, each edge of a person standing before a wall
+    put a streak of points along the rays between them, and the obstacle layer closed a
+    corridor with them (tea-01 under `realistic`). A real surface one pixel wide (a pole)
+    has its neighbours above and below on it."""
+    tolerance = FLYING_DEPTH + FLYING_DEPTH_PER_M * depth
+    padded = np.pad(depth, 1, constant_values=np.nan)
+    height, width = depth.shape
+
+    def apart(dr: int, dc: int) -> np.ndarray:
+        neighbour = padded[1 + dr : 1 + dr + height, 1 + dc : 1 + dc + width]
+        with np.errstate(invalid="ignore"):  # no depth there (a dropout, the border): not apart
+            return np.abs(depth - neighbour) > tolerance
+
+    return apart(0, -1) & apart(0, 1) & (apart(-1, 0) | apart(1, 0))
+
+
 def depth_points(
     frame: RGBDFrame,
     pose: Pose2D,
@@ -45,7 +70,7 @@ def depth_points(
     depth = frame.depth
     k = frame.intrinsics
     rows, cols = np.mgrid[0 : depth.shape[0], 0 : depth.shape[1]]
-    valid = np.isfinite(depth) & (depth > 0.05)
+    valid = np.isfinite(depth) & (depth > 0.05) & ~flying_pixels(depth)
     z = np.where(valid, depth, max_range)
     z = np.minimum(z, max_range)
     # Optical frame points, then map frame: world_from_base(pose) @ base_from_camera.
