@@ -63,16 +63,9 @@ class Approach(MissionLeaf):
         counter may have none: the closest the robot can get is the best it can do, and the
         projected point (on the object's near side) is not its footprint.
         """
-        ctx = self.context
-        radius = ctx.settings.standoff
-        reach = ctx.settings.success_radius - 0.05
         angles = np.linspace(-math.pi, math.pi, 48, endpoint=False)
         tiers: list[list[tuple[float, tuple[float, float]]]] = []
-        for radii, need_sight in (
-            ((radius, radius + 0.1, radius - 0.1, radius + 0.2), True),
-            (tuple(np.arange(radius, reach, 0.05)), False),
-            (tuple(np.arange(reach + 0.05, reach + BEST_EFFORT, 0.05)), False),
-        ):
+        for radii, need_sight in self._tiers():
             for r in radii:
                 tier = []
                 for angle in angles:
@@ -84,6 +77,17 @@ class Approach(MissionLeaf):
                     tier.append((math.dist(point, here), point))
                 tiers.append(sorted(tier))
         return [point for tier in tiers for _, point in tier]
+
+    def _tiers(self) -> list[tuple[tuple[float, ...], bool]]:
+        """Distances from the target to try, best first, and whether each needs grid sight."""
+        settings = self.context.settings
+        radius = settings.standoff
+        reach = settings.success_radius - 0.05
+        return [
+            ((radius, radius + 0.1, radius - 0.1, radius + 0.2), True),
+            (tuple(np.arange(radius, reach, 0.05)), False),
+            (tuple(np.arange(reach + 0.05, reach + BEST_EFFORT, 0.05)), False),
+        ]
 
     def _next_side(self, candidates: list[tuple[float, float]]) -> tuple[float, float] | None:
         """The best candidate at least SIDE_SEPARATION around the target from every failed side."""
@@ -97,7 +101,7 @@ class Approach(MissionLeaf):
         return None
 
     def update(self) -> Status:
-        if self._drive is None:
+        if self._drive is None and not self._facing:
             if not self._search.done():
                 self.feedback_message = "looking for a stand-off pose"
                 return Status.RUNNING

@@ -24,6 +24,8 @@ class DecideContinueOrSwitch(MissionLeaf):
         "candidate_start",
         "scan",
         "seen_floor",
+        "rejected_targets",
+        "target_position",
     )
     WRITES = ("history", "switch_region", "goal", "seen_floor")
 
@@ -36,8 +38,13 @@ class DecideContinueOrSwitch(MissionLeaf):
         seen.mark_scan(self.bb.scan)
         self.bb.seen_floor = seen
         self._coverage = seen.coverage(region.polygon)
-        # A detection this step that did not end the mission was seen, then not reached.
-        outcome = "not seen" if self.bb.detection is None else "seen but not reached"
+        # A detection this step that did not end the mission was seen, then not reached or,
+        # looked at close by, not there after all.
+        outcome = "not seen"
+        if self.bb.detection is not None:
+            rejected = self.bb.rejected_targets
+            looked = rejected and rejected[-1].position == self.bb.target_position
+            outcome = "seen, not confirmed close by" if looked else "seen but not reached"
         self.bb.history = [
             *self.bb.history,
             ExplorationRecord(region.label, tuple(self.bb.waypoint), outcome),

@@ -24,15 +24,22 @@ class PanoramicScan(MissionLeaf):
     WRITES = ("scan",)
 
     def initialise(self) -> None:
-        start = self.context.base.pose().yaw
-        count = scan_views(self.context.settings, self.context.camera.intrinsics)
-        self._headings = headings(start, count)
+        self._headings = self._plan()
         self._views: list[ScanView] = []
         self._capture: WorkerCall | None = None
         self._capture_pose = None
         self._settle_until: float | None = None
         self._turn_started: float | None = None
+
+    def _plan(self) -> list[float]:
+        """The headings to capture at, in order."""
+        start = self.context.base.pose().yaw
+        count = scan_views(self.context.settings, self.context.camera.intrinsics)
         self.feedback_message = f"scanning {count} views over 360 degrees"
+        return headings(start, count)
+
+    def _keep(self, views: list[ScanView]) -> None:
+        self.bb.scan = views
 
     def update(self) -> Status:
         ctx = self.context
@@ -48,7 +55,7 @@ class PanoramicScan(MissionLeaf):
             frame = dataclasses.replace(frame, pose=self._capture_pose)
             self._views.append(ScanView(frame=frame, pose=self._capture_pose))
             if len(self._views) == len(self._headings):
-                self.bb.scan = self._views
+                self._keep(self._views)
                 self.feedback_message = f"captured {len(self._views)} views"
                 return Status.SUCCESS
         target = self._headings[len(self._views)]

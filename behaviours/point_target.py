@@ -10,7 +10,11 @@ confirmed, best first, with a yes/no presence question when verification is on.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
+from shapely.geometry import Point, Polygon
+
+from nava3_bt.behaviours.confirm_target import rejected_near
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.behaviours.project_to_world import project_detection
 from nava3_bt.models.point_parsing import parse_points, parse_presence
@@ -18,6 +22,12 @@ from nava3_bt.observations import Detection
 from nava3_bt.workers import CallRecord, WorkerCall
 
 SCATTERED_VIEWS = 3  # at least this many views (and half the scan) claiming the target
+# m beyond the named place a claim may lie: an object on its edge, projected with the pose
+# error of a realistic base, lands a little outside.
+WITHIN_MARGIN = 0.5
+# Why a claim was dropped before grouping (the call record's outcome).
+REJECTED_BEFORE = "rejected close by before"
+OUTSIDE = "outside the place named"
 
 
 def consistent_order(
@@ -49,7 +59,7 @@ def consistent_order(
 class PointTarget(MissionLeaf):
     """Views in scan order; an unreadable reply is retried, then the next view is tried."""
 
-    READS = ("goal", "scan")
+    READS = ("goal", "scan", "rejected_targets")
     WRITES = ("detection",)
 
     def initialise(self) -> None:
@@ -64,6 +74,8 @@ class PointTarget(MissionLeaf):
         self._confirm: list[Detection] | None = None  # None: still pointing
         self._rejected = 0
         self._inconsistent = 0
+        self._dropped: dict[str, int] = {}  # claims dropped before grouping, by why
+        self._outside_place = ""
 
     def _verifies(self) -> bool:
         wanted = self.context.settings.verify_detections
@@ -135,6 +147,8 @@ class PointTarget(MissionLeaf):
     def _pointed_everywhere(self, views: int) -> Status:
         """All views asked: drop what disagrees, then confirm the rest in order."""
         settings = self.context.settings
+        self._drop_rejected(settings.consistency_distance)
+        self._drop_outside()
         ordered, dropped = consistent_order(self._found, settings.consistency_distance, views)
         self._inconsistent = len(dropped)
         for (detection, _), record in zip(self._found, self._records, strict=True):
@@ -146,6 +160,38 @@ class PointTarget(MissionLeaf):
             return self._use(ordered[0])
         self._confirm = ordered
         return Status.RUNNING
+
+    def _drop_outside(self) -> None:
+        """The instruction put the target in a place ("the cup on the window side of the
+        workstation"): a claim outside it, however like the target, is another one."""
+        place = self.context.region(self.bb.goal.within) if self.bb.goal.within else None
+        if place is None:
+            return
+        area = Polygon(place.polygon).buffer(WITHIN_MARGIN)
+        self._keep_claims(lambda point: point is None or area.covers(Point(point)), OUTSIDE)
+        self._outside_place = place.label
+
+    def _drop_rejected(self, distance: float) -> None:
+        """Claims where ConfirmTarget already looked close by and found no target are not
+        acted on again (the pointer, asked the same from afar, would lead back there)."""
+        query, rejected = self.bb.goal.query, self.bb.rejected_targets
+        self._keep_claims(
+            lambda point: point is None or not rejected_near(rejected, query, point, distance),
+            REJECTED_BEFORE,
+        )
+
+    def _keep_claims(self, keep: Callable[[tuple[float, float] | None], bool], why: str) -> None:
+        """Keep the claims whose projected point `keep` accepts; the others' calls are marked
+        `why` and counted."""
+        kept = []
+        for (detection, point), record in zip(self._found, self._records, strict=True):
+            if keep(point):
+                kept.append(((detection, point), record))
+            else:
+                record.outcome = why
+                self._dropped[why] = self._dropped.get(why, 0) + 1
+        self._found = [found for found, _ in kept]
+        self._records = [record for _, record in kept]
 
     def _update_confirm(self) -> Status:
         ctx = self.context
@@ -189,6 +235,8 @@ class PointTarget(MissionLeaf):
                 (self._unreadable, "unreadable replies"),
                 (self._inconsistent, "inconsistent detections"),
                 (self._rejected, "not confirmed"),
+                (self._dropped.get(REJECTED_BEFORE, 0), "where a close look found none before"),
+                (self._dropped.get(OUTSIDE, 0), f"outside {self._outside_place}"),
             )
             if count
         ]

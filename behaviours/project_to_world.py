@@ -6,7 +6,7 @@ import numpy as np
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
 from nava3_bt.frames import backproject, transform_points, world_from_base
-from nava3_bt.observations import Detection
+from nava3_bt.observations import Detection, ScanView
 
 DEPTH_WINDOW = 7  # px: half-size of the window the depth is read in (holes are common)
 
@@ -23,13 +23,19 @@ def robust_depth(depth: np.ndarray, u: float, v: float, window: int = DEPTH_WIND
     return float(np.median(valid)) if valid.size else None
 
 
-def project_detection(detection: Detection) -> tuple[float, float, float] | None:
-    """World x, y of a detection and the depth it was read at; None without valid depth.
+def world_point(view: ScanView, u: float, v: float, depth: float) -> np.ndarray:
+    """Pixel (u, v) at `depth` in a view -> x, y, z in the world, with the camera mount and
+    the base pose at capture time."""
+    in_camera = backproject(u, v, depth, view.frame.intrinsics)
+    return transform_points(world_from_base(view.pose) @ view.frame.base_from_camera, in_camera)
 
-    Average the points, read depth robustly there, and go pixel -> camera -> robot -> world
-    with the camera mount and the base pose at capture time.
+
+def detection_point(detection: Detection) -> tuple[np.ndarray, float] | None:
+    """World x, y, z of a detection and the depth it was read at; None without valid depth.
+
+    Average the points, read depth robustly there, and go pixel -> camera -> robot -> world.
     """
-    frame, pose = detection.view.frame, detection.view.pose
+    frame = detection.view.frame
     u, v = np.mean(np.asarray(detection.points), axis=0)
     depths = [
         d for p in detection.points if (d := robust_depth(frame.depth, *p, window=2)) is not None
@@ -42,9 +48,16 @@ def project_detection(detection: Detection) -> tuple[float, float, float] | None
         depth = float(np.median(depths))
     if depth is None:
         return None
-    in_camera = backproject(float(u), float(v), depth, frame.intrinsics)
-    in_world = transform_points(world_from_base(pose) @ frame.base_from_camera, in_camera)
-    return float(in_world[0]), float(in_world[1]), depth
+    return world_point(detection.view, float(u), float(v), depth), depth
+
+
+def project_detection(detection: Detection) -> tuple[float, float, float] | None:
+    """World x, y of a detection (`detection_point`) and the depth it was read at."""
+    found = detection_point(detection)
+    if found is None:
+        return None
+    point, depth = found
+    return float(point[0]), float(point[1]), depth
 
 
 class ProjectToWorld(MissionLeaf):

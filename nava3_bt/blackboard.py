@@ -34,7 +34,14 @@ KEYS: tuple[KeySpec, ...] = (
         # DecideContinueOrSwitch re-ranks the regions left; SelectRegion moves to the next
         # candidate object when the current one's regions are exhausted.
         ("ReasonGoal", "DecideContinueOrSwitch", "SelectRegion"),
-        ("SelectRegion", "PointTarget", "DecideContinueOrSwitch", "PickExplorationPoint", "runner"),
+        (
+            "SelectRegion",
+            "PointTarget",
+            "ConfirmTarget",
+            "DecideContinueOrSwitch",
+            "PickExplorationPoint",
+            "runner",
+        ),
         "target object, pointing query, ranked regions, rationale",
     ),
     KeySpec(
@@ -45,6 +52,7 @@ KEYS: tuple[KeySpec, ...] = (
             "SampleWaypoint",
             "GoToWaypoint",
             "Approach",
+            "ApproachToLook",
             "DecideContinueOrSwitch",
             "PickExplorationPoint",
         ),
@@ -108,15 +116,38 @@ KEYS: tuple[KeySpec, ...] = (
         "detection",
         "Detection | None",
         ("PointTarget",),
-        ("ProjectToWorld", "DecideContinueOrSwitch", "runner"),
+        ("ProjectToWorld", "ApproachToLook", "ConfirmTarget", "DecideContinueOrSwitch", "runner"),
         "pointed pixels in a view",
     ),
     KeySpec(
         "target_position",
         "tuple[float, float] | None",
         ("ProjectToWorld",),
-        ("Approach", "runner"),
+        (
+            "Approach",
+            "ApproachToLook",
+            "LookAtTarget",
+            "ConfirmTarget",
+            "DecideContinueOrSwitch",
+            "runner",
+        ),
         "the pointed target in the map frame",
+    ),
+    KeySpec(
+        "close_views",
+        "list[ScanView]",
+        ("LookAtTarget",),
+        ("ConfirmTarget",),
+        "frames of the target from the stand-off, with poses",
+        initial=[],
+    ),
+    KeySpec(
+        "rejected_targets",
+        "list[RejectedTarget]",
+        ("ConfirmTarget",),
+        ("ConfirmTarget", "PointTarget", "DecideContinueOrSwitch"),
+        "places approached where a close look found no target: not approached again",
+        initial=[],
     ),
     KeySpec(
         "history",
@@ -129,7 +160,7 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec(
         "regions_closed",
         "dict[str, float]",
-        ("GoToWaypoint", "Approach", "SelectRegion"),
+        ("GoToWaypoint", "Approach", "ApproachToLook", "SelectRegion"),
         ("SelectRegion",),
         "regions whose way obstacles the map lacks closed, and when (s): searched again later",
         initial={},

@@ -121,3 +121,11 @@ def transform_points(transform: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Apply a 4x4 transform to an (N, 3) or (3,) array of points."""
     pts = np.asarray(points, dtype=float)
     return pts @ transform[:3, :3].T + transform[:3, 3]
+
+
+def project_to_pixel(point: np.ndarray, intrinsics: CameraIntrinsics) -> tuple[float, float] | None:
+    """A point in the camera optical frame -> pixel (u, v); None when it is behind the camera."""
+    x, y, z = (float(c) for c in point)
+    if z <= 1e-6:
+        return None
+    return intrinsics.fx * x / z + intrinsics.cx, intrinsics.fy * y / z + intrinsics.cy

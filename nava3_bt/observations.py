@@ -25,3 +25,12 @@ class Detection:
     points: tuple[tuple[float, float], ...]
     query: str
     raw_reply: str
+
+
+@dataclass(frozen=True)
+class RejectedTarget:
+    """A target approached and not confirmed close by: the search does not go back to it."""
+
+    query: str
+    position: tuple[float, float]  # map frame
+    why: str

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 
@@ -12,13 +13,16 @@ from shapely.geometry import Polygon
 
 from nava3_bt import blackboard
 from nava3_bt.behaviours.approach import Approach
+from nava3_bt.behaviours.approach_to_look import ApproachToLook, look_distance
+from nava3_bt.behaviours.confirm_target import ConfirmTarget, shows
 from nava3_bt.behaviours.decide_continue_or_switch import DecideContinueOrSwitch
 from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
 from nava3_bt.behaviours.guards import EStopGuard, MissionTimeout
 from nava3_bt.behaviours.leaf import MissionLeaf
+from nava3_bt.behaviours.look_at_target import LOOK_OFFSETS, LookAtTarget
 from nava3_bt.behaviours.panoramic_scan import PanoramicScan
 from nava3_bt.behaviours.point_target import PointTarget
-from nava3_bt.behaviours.project_to_world import ProjectToWorld
+from nava3_bt.behaviours.project_to_world import ProjectToWorld, detection_point
 from nava3_bt.behaviours.reason_goal import ReasonGoal
 from nava3_bt.behaviours.sample_waypoint import SampleWaypoint, UsePlannedPoint
 from nava3_bt.behaviours.select_region import CLOSED_RETRIES, CLOSED_RETRY_SECONDS, SelectRegion
@@ -26,7 +30,7 @@ from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.room_parts import with_room_parts
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.models.interfaces import Decision, GoalInference, RegionOption
-from nava3_bt.observations import Detection, ScanView
+from nava3_bt.observations import Detection, RejectedTarget, ScanView
 from tests.stubs import FixedReasoner, ScriptedPointer, make_context
 
 Status = py_trees.common.Status
@@ -60,6 +64,13 @@ def test_reason_goal_writes_the_goal(state) -> None:
     assert run(ReasonGoal(name="ReasonGoal", context=ctx), ctx) == Status.SUCCESS
     assert state.goal == GOAL
     assert ctx.models.records[0].prompt == "bring me the cup"
+
+
+def test_reason_goal_keeps_the_place_the_instruction_names_whatever_the_backend(state) -> None:
+    ctx = make_context(reasoner=FixedReasoner(GOAL))  # a backend that says nothing of it
+    state.instruction = "bring me the cup I left in the west room"
+    assert run(ReasonGoal(name="ReasonGoal", context=ctx), ctx) == Status.SUCCESS
+    assert state.goal.within == "West" and state.goal.target_object == "cup"
 
 
 def test_reason_goal_terminate_cancels_the_pending_call(state) -> None:
@@ -298,6 +309,133 @@ def test_project_to_world_reads_around_depth_holes_and_fails_without_depth(state
     )
     assert run(ProjectToWorld(name="ProjectToWorld2", context=ctx), ctx) == Status.FAILURE
     assert state.failure_reason == "no valid depth at the pointed target"
+
+
+def _close_look(state, replies: list[str], wall: float = 1.0, row: float = 239.0):
+    """A cup seen from (1, 1) facing +x at pixel (335, `row`) on a wall `wall` m ahead; the
+    robot then 0.7 m short of it (the stand-off), LookAtTarget's views from there, then
+    ConfirmTarget with the pointer's `replies`."""
+    ctx = make_context(pointer=ScriptedPointer(replies))
+    ctx.camera.depth = wall
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, row)])
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    tx, ty = state.target_position
+    ctx.base._pose = Pose2D(tx - 0.7, ty, 0.3)  # Approach's end, not yet quite facing it
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    yaws = [v.pose.yaw for v in state.close_views]
+    assert yaws == pytest.approx(list(LOOK_OFFSETS), abs=0.05)  # facing it, then either side
+    return ctx, run(ConfirmTarget(name="ConfirmTarget", context=ctx), ctx)
+
+
+def test_a_target_the_pointer_points_at_again_close_by_is_confirmed(state) -> None:
+    ctx, status = _close_look(state, ["[]", "[(335.0, 239.0)]"])
+    assert status == Status.SUCCESS
+    assert [r.outcome for r in ctx.models.records] == ["refused", "confirmed"]
+    assert state.rejected_targets == []
+
+
+def test_a_target_not_there_close_by_is_rejected_and_not_approached_again(state) -> None:
+    ctx, status = _close_look(state, ["[]"])
+    assert status == Status.FAILURE
+    assert state.failure_reason == (
+        "cup not confirmed close by at (2.00, 1.00) in 3 views (3 said not visible)"
+    )
+    assert state.rejected_targets == [
+        RejectedTarget("cup by the window", (2.0, 1.0), state.failure_reason)
+    ]
+    # The next scan's pointer claims the same place from afar: not acted on again.
+    ctx = make_context(pointer=ScriptedPointer(["[(335.0, 239.0)]", "[]"]))
+    ctx.camera.depth = 1.0
+    state.scan = [ScanView(ctx.camera.capture(), Pose2D(1.0, 1.0, 0.0))]
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.FAILURE
+    assert (
+        state.failure_reason == "cup not seen in 1 views (1 where a close look found none before)"
+    )
+
+
+def test_a_pointer_pointing_elsewhere_close_by_rejects_the_target(state) -> None:
+    # The target was projected at 1 m; close by, every reply points at the wall, 3 m off.
+    ctx = make_context(pointer=ScriptedPointer(["[(335.0, 239.0)]"]))
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
+    ctx.camera.depth = 1.0
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    ctx.camera.depth = 4.0
+    state.close_views = [
+        ScanView(ctx.camera.capture(), v.pose) for v in state.close_views
+    ]  # what the views show: the wall 4 m away, nothing at the target
+    assert run(ConfirmTarget(name="ConfirmTarget", context=ctx), ctx) == Status.FAILURE
+    assert [r.outcome for r in ctx.models.records] == ["elsewhere"] * 3
+    assert "3 pointed elsewhere" in state.failure_reason
+
+
+def test_a_target_out_of_the_close_views_or_unreadable_replies_leave_the_approach(state) -> None:
+    # A cup on the floor 0.7 m ahead of a level camera 1 m up: below the image from there.
+    ctx, status = _close_look(state, ["[]"], wall=3.0, row=239.0 + 606.0 / 3.0)
+    assert status == Status.SUCCESS and ctx.models.records == []
+    assert state.target_position == pytest.approx((4.0, 1.0), abs=1e-6)
+    # A cup in view: replies nobody can read confirm and reject nothing.
+    ctx, status = _close_look(state, ["no idea"], wall=1.0)
+    assert status == Status.SUCCESS and state.rejected_targets == []
+    assert [r.outcome for r in ctx.models.records] == ["unreadable"] * 3
+
+
+def test_a_look_from_farther_than_a_close_look_rejects_nothing(state) -> None:
+    # The way to a look pose was closed: the looks are taken where the robot stands, 5 m
+    # from the target, no closer than the scan that found it.
+    ctx = make_context(pointer=ScriptedPointer(["[]"]))
+    ctx.camera.depth = 5.0
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    leaf = ConfirmTarget(name="ConfirmTarget", context=ctx)
+    assert run(leaf, ctx) == Status.SUCCESS
+    assert ctx.models.records == [] and state.rejected_targets == []
+    assert leaf.feedback_message == "cup not checkable close by (3 out of view or too far); kept"
+
+
+def test_a_low_target_is_checked_from_where_the_camera_can_see_it(state) -> None:
+    """A bag 0.3 m up, 3 m ahead of a level camera 1 m up: from the 0.7 m stand-off it is
+    below the image, so the close look is made from about 2 m, where it is in view."""
+    ctx = make_context(pointer=ScriptedPointer(["[]"]))
+    ctx.camera.depth = 3.0
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0 + 606.0 * 0.7 / 3.0)])
+    point, _ = detection_point(state.detection)
+    assert point == pytest.approx((4.0, 1.0, 0.3), abs=1e-6)
+    frame = state.detection.view.frame
+    assert look_distance(point, frame, 0.7) == pytest.approx(1.95, abs=0.05)
+    assert look_distance(np.array([4.0, 1.0, 1.0]), frame, 0.7) == pytest.approx(0.7)
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    assert run(ApproachToLook(name="ApproachToLook", context=ctx), ctx) == Status.SUCCESS
+    pose = ctx.base.pose()
+    assert 1.95 + 0.2 - 0.1 <= math.dist((pose.x, pose.y), (4.0, 1.0)) <= 1.95 + 0.5 + 0.1
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    assert all(shows(v.pose, v.frame, point) for v in state.close_views)
+    # The pointer says it is not there: the bag is rejected (from 0.7 m nothing was checkable).
+    assert run(ConfirmTarget(name="ConfirmTarget", context=ctx), ctx) == Status.FAILURE
+    assert "3 said not visible" in state.failure_reason
+
+
+def test_a_claim_outside_the_place_the_instruction_named_is_another_object(state) -> None:
+    """ "The cup in West": a cup the pointer finds in East, seen through the door, is not it."""
+    ctx = make_context(pointer=ScriptedPointer(["[(335.0, 239.0)]"]))
+    state.goal = dataclasses.replace(GOAL, within="West")
+    # From (4, 5) facing +x and -x, the wall 2 m away: East at (6, 5), West at (2, 5).
+    state.scan = [
+        ScanView(ctx.camera.capture(), Pose2D(4.0, 5.0, 0.0)),
+        ScanView(ctx.camera.capture(), Pose2D(4.0, 5.0, math.pi)),
+    ]
+    assert run(PointTarget(name="PointTarget", context=ctx), ctx) == Status.SUCCESS
+    assert state.detection.view_index == 1
+    assert [r.outcome for r in ctx.models.records] == ["outside the place named", "points"]
+    state.scan = state.scan[:1]
+    assert run(PointTarget(name="PointTarget2", context=ctx), ctx) == Status.FAILURE
+    assert state.failure_reason == "cup not seen in 1 views (1 outside West)"
 
 
 def test_approach_ends_within_a_metre_facing_the_target(state) -> None:

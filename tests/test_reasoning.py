@@ -259,7 +259,8 @@ def _nava3(*args: str) -> subprocess.CompletedProcess:
 def test_nava3_reason_batch_keeps_input_order_and_restricts_to_objects(tmp_path: Path) -> None:
     batch = tmp_path / "batch.jsonl"
     batch.write_text(
-        '{"instruction": "I want a cup of coffee"}\n"I need to wash my hands"\n\n"I want to lie down and rest"\n'
+        '{"instruction": "I want a cup of coffee"}\n"I need to wash my hands in the tea room"\n\n'
+        '"I want to lie down and rest"\n'
     )
     result = _nava3(
         "reason",
@@ -275,11 +276,13 @@ def test_nava3_reason_batch_keeps_input_order_and_restricts_to_objects(tmp_path:
     rows = [json.loads(line) for line in result.stdout.splitlines()]
     assert [r["instruction"] for r in rows] == [
         "I want a cup of coffee",
-        "I need to wash my hands",
+        "I need to wash my hands in the tea room",
         "I want to lie down and rest",
     ]
     assert [r["target_object"] for r in rows] == ["coffee machine", "sink", "sofa"]
     assert rows[0]["regions"][0] == "Tea Room"
+    # Where the instruction puts the target: a mission drops detections outside it.
+    assert [r["within"] for r in rows] == ["", "Tea Room", ""]
     assert set(rows[0]) >= {"instruction", "target_object", "query", "regions", "rationale"}
     # The explanation: the top candidates' scores and the parts that drove them.
     top = rows[0]["candidates"][0]

@@ -11,7 +11,9 @@ NavA3 (Sequence, no memory: the guards are re-checked every tick)
             ├── GoToWaypoint
             ├── PanoramicScan
             └── Found or decide (Selector, memory)
-                ├── Localise target (Sequence, memory): PointTarget, ProjectToWorld, Approach
+                ├── Localise target (Sequence, memory): PointTarget, ProjectToWorld,
+                │   Confirm close by (Sequence, memory: FailureIsSuccess(ApproachToLook),
+                │   LookAtTarget, ConfirmTarget), Approach
                 └── Decide next (SuccessIsFailure ∘ Sequence): DecideContinueOrSwitch, PickExplorationPoint
 """
 
@@ -20,12 +22,15 @@ from __future__ import annotations
 import py_trees
 
 from nava3_bt.behaviours.approach import Approach
+from nava3_bt.behaviours.approach_to_look import ApproachToLook
+from nava3_bt.behaviours.confirm_target import ConfirmTarget
 from nava3_bt.behaviours.decide_continue_or_switch import (
     DecideContinueOrSwitch,
     PickExplorationPoint,
 )
 from nava3_bt.behaviours.go_to_waypoint import GoToWaypoint
 from nava3_bt.behaviours.guards import BaseHealthGuard, EStopGuard, MissionTimeout
+from nava3_bt.behaviours.look_at_target import LookAtTarget
 from nava3_bt.behaviours.panoramic_scan import PanoramicScan
 from nava3_bt.behaviours.point_target import PointTarget
 from nava3_bt.behaviours.project_to_world import ProjectToWorld
@@ -58,7 +63,26 @@ def localise_target(context: MissionContext) -> py_trees.behaviour.Behaviour:
         children=[
             PointTarget(name="PointTarget", context=context),
             ProjectToWorld(name="ProjectToWorld", context=context),
+            confirm_close_by(context),
             Approach(name="Approach", context=context),
+        ],
+    )
+
+
+def confirm_close_by(context: MissionContext) -> py_trees.behaviour.Behaviour:
+    # No place to look from (blocked, none in sight): look from where the robot stands;
+    # ConfirmTarget then rejects nothing it could not see.
+    look_from = py_trees.decorators.FailureIsSuccess(
+        name="Look from where it can",
+        child=ApproachToLook(name="ApproachToLook", context=context),
+    )
+    return Sequence(
+        name="Confirm close by",
+        memory=True,
+        children=[
+            look_from,
+            LookAtTarget(name="LookAtTarget", context=context),
+            ConfirmTarget(name="ConfirmTarget", context=context),
         ],
     )
 

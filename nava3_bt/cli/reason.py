@@ -106,6 +106,7 @@ def _vocabulary(args: argparse.Namespace) -> list[str] | None:
 
 
 def reason_command(args: argparse.Namespace) -> int:
+    from nava3_bt.models.named_place import named_place
     from nava3_bt.models.offline_reasoner import OfflineReasoner, UnknownInstruction
     from nava3_bt.models.sentence_embeddings import shared_embedder
 
@@ -121,6 +122,9 @@ def reason_command(args: argparse.Namespace) -> int:
                 "target_object": goal.target_object,
                 "query": goal.query,
                 "regions": list(goal.ranked_regions),
+                # The one region the instruction puts the target in: a mission drops
+                # detections outside it ("" for anywhere).
+                "within": named_place(text, regions),
                 "rationale": goal.rationale,
                 "confidence": goal.confidence,
                 # What drove the choice: each top candidate's score and the parts of it.
@@ -133,6 +137,7 @@ def reason_command(args: argparse.Namespace) -> int:
                 "target_object": None,
                 "query": None,
                 "regions": [],
+                "within": "",
                 "rationale": "",
                 "confidence": 0.0,
                 "candidates": [],
@@ -146,7 +151,9 @@ def reason_command(args: argparse.Namespace) -> int:
             print(
                 f"{text!r} -> {result['target_object']} (query {result['query']!r}, confidence "
                 f"{result['confidence']:.2f}); regions: "
-                f"{', '.join(result['regions']) or '-'}\n  {result['rationale']}\n  candidates: "
+                f"{', '.join(result['regions']) or '-'}"
+                + (f"; only within {result['within']}" if result["within"] else "")
+                + f"\n  {result['rationale']}\n  candidates: "
                 + ", ".join(f"{c['object']} {c['probability']:.2f}" for c in result["candidates"])
             )
     if args.instruction is not None and failures:

@@ -40,6 +40,10 @@ class GoalInference:
     # Alternative targets, best first, as (object name, probability); the first is
     # target_object. Empty when the backend gives no alternatives.
     candidates: tuple[tuple[str, float], ...] = ()
+    # The region the instruction puts the target in ("the cup on the window side of the
+    # workstation"; models/named_place.py), "" for anywhere: detections outside it are not
+    # the target. Set by ReasonGoal from the instruction and the map, whatever the backend.
+    within: str = ""
 
 
 @dataclass(frozen=True)

@@ -37,6 +37,7 @@ from nava3_bt.models.interfaces import (
     ReasoningModel,
     RegionOption,
 )
+from nava3_bt.models.named_place import regions_named
 from nava3_bt.models.object_knowledge import ObjectKnowledge, knowledge_base, lookup
 from nava3_bt.models.sentence_embeddings import SentenceEmbedder
 
@@ -513,12 +514,8 @@ class OfflineReasoner(ReasoningModel):
     def _rank_regions(
         self, target: Candidate, regions: list[RegionOption], text: str
     ) -> tuple[list[str], list[str]]:
-        tokens = set(content_tokens(text))
-        named = [
-            r.label for r in regions if (words := set(content_tokens(r.label))) and words <= tokens
-        ]
         # A finer region named in full ("left side of the tea room") beats its room.
-        named.sort(key=lambda label: -len(content_tokens(label)))
+        named = regions_named(text, [r.label for r in regions])
         rooms = [r for r in regions if r.level == "room"]
         priors = [self._room_prior(target, r.label) for r in rooms]
         if self.embedder is not None and rooms:

@@ -1,0 +1,76 @@
+"""ApproachToLook: drive to where the target can be checked in the camera's view."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from nava3_bt.behaviours.approach import Approach
+from nava3_bt.behaviours.confirm_target import CLOSE_LOOK, shows
+from nava3_bt.behaviours.leaf import Status
+from nava3_bt.behaviours.project_to_world import detection_point
+from nava3_bt.drivers.camera import RGBDFrame
+from nava3_bt.frames import Pose2D
+
+LOOK_MARGIN = 0.2  # m beyond the nearest distance that shows the target: pose error, a turn
+LOOK_LIMIT = 2.5  # m: from farther a look is no closer than the scan that found it
+# m: a robot up to this much farther than the look distance, in sight of the target, stays
+LOOK_SLACK = CLOSE_LOOK - LOOK_LIMIT - LOOK_MARGIN
+
+
+def look_distance(
+    point: np.ndarray, frame: RGBDFrame, nearest: float, limit: float = LOOK_LIMIT
+) -> float | None:
+    """The smallest distance from `nearest` up to `limit` (0.05 m steps) at which a camera
+    mounted as for `frame`, facing the target, has the world `point` in its image; None
+    when none does (an object far below a level camera is cut off close by)."""
+    for distance in np.arange(nearest, limit + 1e-9, 0.05):
+        # Facing the target from `distance` along -x: only the geometry matters.
+        pose = Pose2D(float(point[0]) - float(distance), float(point[1]), 0.0)
+        if shows(pose, frame, point):
+            return float(distance)
+    return None
+
+
+class ApproachToLook(Approach):
+    """Approach to the look distance: the nearest stand-off, at least the usual one, from
+    which the camera has the target in its image. A low object (a bag, a box on the floor)
+    is below a camera 1 m up from 0.7 m; checked from there it could not be seen at all."""
+
+    READS = ("target_position", "region", "detection")
+
+    def initialise(self) -> None:
+        ctx = self.context
+        self._look: float | None = None
+        found = detection_point(self.bb.detection)
+        if found is not None:
+            self._look = look_distance(
+                found[0], self.bb.detection.view.frame, ctx.settings.standoff
+            )
+        super().initialise()
+
+    def _tiers(self) -> list[tuple[tuple[float, ...], bool]]:
+        if self._look is None:
+            return []
+        d = self._look + LOOK_MARGIN
+        return [((d, d + 0.1, d + 0.2, d + 0.3), True)]
+
+    def _stay(self) -> bool:
+        """Whether the robot already stands at a look distance in sight of the target (the
+        scan that found it was taken close by)."""
+        pose = self.context.base.pose()
+        target = self.bb.target_position
+        distance = math.dist((pose.x, pose.y), target)
+        near = self._look + LOOK_MARGIN
+        return near <= distance <= near + LOOK_SLACK and self.context.planner.line_of_sight(
+            (pose.x, pose.y), target, ignore_radius=0.35
+        )
+
+    def update(self) -> Status:
+        if self._look is None:
+            return self.fail(f"no distance up to {LOOK_LIMIT:g} m shows the target to the camera")
+        if self._drive is None and not self._facing and self._stay():
+            self._search.cancel()
+            self._facing = True  # no drive: turn to face it from here
+        return super().update()
