@@ -725,19 +725,24 @@ def _matched(world, true: Pose2D, believed: Pose2D):
     return localiser, match
 
 
-def test_the_virtual_scan_lies_on_a_wall_seen_through_range_noise() -> None:
-    # A level camera 1 m up facing a wall 3 m ahead: every pixel's depth is 3 m, with a
-    # D435's noise there (0.002 m at 1 m, growing with the square of range: 1.8 cm).
+def _level_frame(depth: np.ndarray) -> RGBDFrame:
+    """A decimated D435 frame (160x120) from a level camera 1 m up."""
     k = CameraIntrinsics(width=160, height=120, fx=151.5, fy=151.5, cx=79.5, cy=59.5)
-    rng = np.random.default_rng(3)
-    depth = (3.0 + rng.standard_normal((120, 160)) * 0.002 * 9.0).astype(np.float32)
     optical_in_base = np.array(
         [[0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]
     )
-    frame = RGBDFrame(
+    return RGBDFrame(
         rgb=np.zeros((120, 160, 3), np.uint8), depth=depth, intrinsics=k,
         base_from_camera=optical_in_base, timestamp=0.0,
     )  # fmt: skip
+
+
+def test_the_virtual_scan_lies_on_a_wall_seen_through_range_noise() -> None:
+    # A level camera 1 m up facing a wall 3 m ahead: every pixel's depth is 3 m, with a
+    # D435's noise there (0.002 m at 1 m, growing with the square of range: 1.8 cm).
+    rng = np.random.default_rng(3)
+    depth = (3.0 + rng.standard_normal((120, 160)) * 0.002 * 9.0).astype(np.float32)
+    frame = _level_frame(depth)
     scan = depth_points(frame, Pose2D(0.0, 0.0, 0.0), band=(0.08, 1.4)).scan
     assert len(scan) == 160
     # The nearest of a column's hits lies ~2 sigma short of the wall (4 cm); the scan must not.
@@ -749,7 +754,6 @@ def test_pixels_mixed_at_a_depth_edge_mark_nothing_between_the_surfaces() -> Non
     of the rows read a depth in between (stereo's flying pixels). Marked, each edge put a
     streak of obstacles along the rays between person and wall, and the layer closed a
     corridor with them (tea-01 under realistic). A pole one pixel wide stays."""
-    k = CameraIntrinsics(width=160, height=120, fx=151.5, fy=151.5, cx=79.5, cy=59.5)
     rng = np.random.default_rng(5)
     depth = np.full((120, 160), 4.0, np.float32)
     depth[:, 70:90] = 2.0  # the person
@@ -758,13 +762,7 @@ def test_pixels_mixed_at_a_depth_edge_mark_nothing_between_the_surfaces() -> Non
     for col in (69, 90):
         rows = rng.random(120) < 0.3
         depth[rows, col] = 2.0 + 2.0 * rng.uniform(0.1, 0.9, int(rows.sum()))
-    optical_in_base = np.array(
-        [[0.0, 0.0, 1.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, -1.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]]
-    )
-    frame = RGBDFrame(
-        rgb=np.zeros((120, 160, 3), np.uint8), depth=depth, intrinsics=k,
-        base_from_camera=optical_in_base, timestamp=0.0,
-    )  # fmt: skip
+    frame = _level_frame(depth)
     points = depth_points(frame, Pose2D(0.0, 0.0, 0.0), band=(0.08, 1.4)).obstacles
     ahead = points[:, 0]
     between = (ahead > 2.1) & (ahead < 3.8) & ~((ahead > 2.4) & (ahead < 2.6))
