@@ -54,7 +54,9 @@ class ApproachToLook(Approach):
         if self._look is None:
             return []
         d = self._look + LOOK_MARGIN
-        return [((d, d + 0.1, d + 0.2, d + 0.3), True)]
+        # Then nearer ones in sight: the target may be cut off from there, or not.
+        nearer = tuple(np.arange(d - 0.1, self.context.settings.standoff - 1e-9, -0.1))
+        return [((d, d + 0.1, d + 0.2, d + 0.3), True), (nearer, True)]
 
     def _stay(self) -> bool:
         """Whether the robot already stands at a look distance in sight of the target (the

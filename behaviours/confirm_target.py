@@ -28,6 +28,10 @@ IMAGE_MARGIN = 20  # px: a target this near the image border is too cut off to c
 # m: farther, a look is no closer than the scan that found the target (the pointer is no
 # surer from there): ApproachToLook leaves the robot no farther than this.
 CLOSE_LOOK = 3.5
+# A look is closer than the scan's when it is this share of the scan's distance, or at most
+# CLOSE_ENOUGH m away (a target found from 1.5 m is checked from there).
+NEARER = 0.8
+CLOSE_ENOUGH = 1.5
 
 
 def shows(pose: Pose2D, frame: RGBDFrame, point: np.ndarray) -> bool:
@@ -62,6 +66,8 @@ class ConfirmTarget(MissionLeaf):
         # The target's height comes from the detection; its place on the floor from the map.
         height = float(found[0][2]) if found is not None else 0.5
         self._point = np.array([*self.bb.target_position, height])
+        seen_from = self.bb.detection.view.pose
+        self._found_from = math.dist((seen_from.x, seen_from.y), self._point[:2])
         self._index = 0
         self._call: WorkerCall | None = None
         self._counts = {"said not visible": 0, "pointed elsewhere": 0, "unreadable": 0}
@@ -114,11 +120,14 @@ class ConfirmTarget(MissionLeaf):
         return Status.RUNNING
 
     def _can_show(self, view: ScanView) -> bool:
-        """Whether the view is a close look at the target: near enough (a robot the way to
-        its look pose was closed to looks from where it stands, no nearer than the scan that
-        found the target) and with the target in the image."""
-        near = math.dist((view.pose.x, view.pose.y), self._point[:2]) <= CLOSE_LOOK
-        return near and shows(view.pose, view.frame, self._point)
+        """Whether the view is a close look at the target: clearly nearer than the scan that
+        found it (a robot whose way to a look pose was closed looks from where it stands,
+        and a small cup the pointer found once from 2 m it may well miss three times from
+        there: mrb-06 under `realistic` rejected the very cup it was sent for) and with the
+        target in the image."""
+        near = min(CLOSE_LOOK, max(CLOSE_ENOUGH, NEARER * self._found_from))
+        here = math.dist((view.pose.x, view.pose.y), self._point[:2])
+        return here <= near and shows(view.pose, view.frame, self._point)
 
     def _near_target(self, view: ScanView, points: tuple[tuple[float, float], ...]) -> bool:
         """Whether any pointed pixel lies on the floor within the consistency distance of the

@@ -383,11 +383,12 @@ def test_a_target_out_of_the_close_views_or_unreadable_replies_leave_the_approac
     assert [r.outcome for r in ctx.models.records] == ["unreadable"] * 3
 
 
-def test_a_look_from_farther_than_a_close_look_rejects_nothing(state) -> None:
-    # The way to a look pose was closed: the looks are taken where the robot stands, 5 m
-    # from the target, no closer than the scan that found it.
+def test_a_look_no_nearer_than_the_scan_that_found_the_target_rejects_nothing(state) -> None:
+    # The way to a look pose was closed: the looks are taken where the robot stands, 2 m
+    # from the target, no closer than the scan that found it (a small cup found once from
+    # there is easily missed three times from there).
     ctx = make_context(pointer=ScriptedPointer(["[]"]))
-    ctx.camera.depth = 5.0
+    ctx.camera.depth = 2.0
     state.goal = GOAL
     state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
     assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
