@@ -47,10 +47,15 @@ class Approach(MissionLeaf):
             self._target,
             (pose.x, pose.y),
             planner,
+            self._tiers(),  # read here, on the tick thread: the worker sees no leaf state
         )
 
     def _standoffs(
-        self, target: tuple[float, float], here: tuple[float, float], planner: GridPlanner
+        self,
+        target: tuple[float, float],
+        here: tuple[float, float],
+        planner: GridPlanner,
+        tiers: list[tuple[tuple[float, ...], bool]],
     ) -> list[tuple[float, float]]:
         """Reachable stand-off points, best first: `standoff` m from the target in sight of
         it, nearest the robot first; then any within the success radius; then, last, the
@@ -64,8 +69,8 @@ class Approach(MissionLeaf):
         projected point (on the object's near side) is not its footprint.
         """
         angles = np.linspace(-math.pi, math.pi, 48, endpoint=False)
-        tiers: list[list[tuple[float, tuple[float, float]]]] = []
-        for radii, need_sight in self._tiers():
+        found: list[list[tuple[float, tuple[float, float]]]] = []
+        for radii, need_sight in tiers:
             for r in radii:
                 tier = []
                 for angle in angles:
@@ -75,8 +80,8 @@ class Approach(MissionLeaf):
                     if need_sight and not planner.line_of_sight(point, target, ignore_radius=0.35):
                         continue
                     tier.append((math.dist(point, here), point))
-                tiers.append(sorted(tier))
-        return [point for tier in tiers for _, point in tier]
+                found.append(sorted(tier))
+        return [point for tier in found for _, point in tier]
 
     def _tiers(self) -> list[tuple[tuple[float, ...], bool]]:
         """Distances from the target to try, best first, and whether each needs grid sight."""

@@ -7,16 +7,14 @@ import math
 import numpy as np
 
 from nava3_bt.behaviours.approach import Approach
-from nava3_bt.behaviours.confirm_target import CLOSE_LOOK, shows
+from nava3_bt.behaviours.confirm_target import close_limit, shows
 from nava3_bt.behaviours.leaf import Status
 from nava3_bt.behaviours.project_to_world import detection_point
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.frames import Pose2D
 
 LOOK_MARGIN = 0.2  # m beyond the nearest distance that shows the target: pose error, a turn
-LOOK_LIMIT = 2.5  # m: from farther a look is no closer than the scan that found it
-# m: a robot up to this much farther than the look distance, in sight of the target, stays
-LOOK_SLACK = CLOSE_LOOK - LOOK_LIMIT - LOOK_MARGIN
+LOOK_LIMIT = 2.5  # m: the farthest look distance searched
 
 
 def look_distance(
@@ -43,31 +41,40 @@ class ApproachToLook(Approach):
     def initialise(self) -> None:
         ctx = self.context
         self._look: float | None = None
+        self._limit = 0.0  # the farthest a look still counts (ConfirmTarget's close_limit)
         found = detection_point(self.bb.detection)
         if found is not None:
-            self._look = look_distance(
-                found[0], self.bb.detection.view.frame, ctx.settings.standoff
-            )
+            seen_from = self.bb.detection.view.pose
+            point = found[0]
+            self._limit = close_limit(math.dist((seen_from.x, seen_from.y), point[:2]))
+            self._look = look_distance(point, self.bb.detection.view.frame, ctx.settings.standoff)
         super().initialise()
 
     def _tiers(self) -> list[tuple[tuple[float, ...], bool]]:
         if self._look is None:
             return []
         d = self._look + LOOK_MARGIN
-        # Then nearer ones in sight: the target may be cut off from there, or not.
+        # No farther than a look counts (the nearest that shows the target even so: from
+        # there it is at least in view), then nearer points in sight: the target may be cut
+        # off from there, or not.
+        radii = tuple(r for r in (d, d + 0.1, d + 0.2, d + 0.3) if r <= max(d, self._limit))
         nearer = tuple(np.arange(d - 0.1, self.context.settings.standoff - 1e-9, -0.1))
-        return [((d, d + 0.1, d + 0.2, d + 0.3), True), (nearer, True)]
+        return [(radii, True), (nearer, True)]
 
     def _stay(self) -> bool:
-        """Whether the robot already stands at a look distance in sight of the target (the
-        scan that found it was taken close by)."""
+        """Whether the robot already stands where a look counts, in sight of the target
+        (the scan that found it was taken close by)."""
         pose = self.context.base.pose()
         target = self.bb.target_position
         distance = math.dist((pose.x, pose.y), target)
-        near = self._look + LOOK_MARGIN
-        return near <= distance <= near + LOOK_SLACK and self.context.planner.line_of_sight(
-            (pose.x, pose.y), target, ignore_radius=0.35
+        return self._look + LOOK_MARGIN <= distance <= self._limit and (
+            self.context.planner.line_of_sight((pose.x, pose.y), target, ignore_radius=0.35)
         )
+
+    def _unreached(self, reason: str) -> Status:
+        # Not reaching a place to look from is no closed way: the mission goes on to the
+        # look and the approach, which note it if it is one.
+        return self.fail(reason)
 
     def update(self) -> Status:
         if self._look is None:

@@ -4,7 +4,7 @@ A detection from across a room is the weakest claim the search acts on: a small 
 a similar object taken for it ("mug" for "cup"), or a point on nothing. From the stand-off
 the target fills the view, so the pointer is asked again in LookAtTarget's frames; the
 mission ends only where it points at the same place again. Where it says "not visible" or
-points elsewhere in every frame, the place is rejected (`rejected_targets`: PointTarget
+points elsewhere in every close look (at least two), the place is rejected (`rejected_targets`: PointTarget
 drops later detections there) and the search goes on. Frames that cannot show the target
 (it lies out of the image from here, e.g. below a level camera) or replies that cannot be
 read confirm nothing and reject nothing: the approach stands, as it would without the check.
@@ -28,10 +28,19 @@ IMAGE_MARGIN = 20  # px: a target this near the image border is too cut off to c
 # m: farther, a look is no closer than the scan that found the target (the pointer is no
 # surer from there): ApproachToLook leaves the robot no farther than this.
 CLOSE_LOOK = 3.5
-# A look is closer than the scan's when it is this share of the scan's distance, or at most
+# A look is closer than the scan's when it is this much nearer the target, or at most
 # CLOSE_ENOUGH m away (a target found from 1.5 m is checked from there).
-NEARER = 0.8
+NEARER_BY = 0.3
 CLOSE_ENOUGH = 1.5
+# Readable replies against the target (not visible, pointed elsewhere) that reject it: one
+# may be a miss (a small cup from 1.5 m is missed about half the time by a NaviAfford-like
+# pointer), two in a row from close by rarely are.
+REJECTING_REPLIES = 2
+
+
+def close_limit(found_from: float) -> float:
+    """The farthest (m) a look at a target found from `found_from` m away still counts."""
+    return min(CLOSE_LOOK, max(CLOSE_ENOUGH, found_from - NEARER_BY))
 
 
 def shows(pose: Pose2D, frame: RGBDFrame, point: np.ndarray) -> bool:
@@ -63,7 +72,7 @@ class ConfirmTarget(MissionLeaf):
 
     def initialise(self) -> None:
         found = detection_point(self.bb.detection)
-        # The target's height comes from the detection; its place on the floor from the map.
+        # The target's height comes from the detection (its x, y are ProjectToWorld's).
         height = float(found[0][2]) if found is not None else 0.5
         self._point = np.array([*self.bb.target_position, height])
         seen_from = self.bb.detection.view.pose
@@ -125,13 +134,13 @@ class ConfirmTarget(MissionLeaf):
         and a small cup the pointer found once from 2 m it may well miss three times from
         there: mrb-06 under `realistic` rejected the very cup it was sent for) and with the
         target in the image."""
-        near = min(CLOSE_LOOK, max(CLOSE_ENOUGH, NEARER * self._found_from))
+        near = close_limit(self._found_from)
         here = math.dist((view.pose.x, view.pose.y), self._point[:2])
         return here <= near and shows(view.pose, view.frame, self._point)
 
     def _near_target(self, view: ScanView, points: tuple[tuple[float, float], ...]) -> bool:
-        """Whether any pointed pixel lies on the floor within the consistency distance of the
-        target (any, not the mean: a large table is pointed at all over)."""
+        """Whether any pointed pixel lies within the consistency distance of the target, in
+        x and y (any, not the mean: a large table is pointed at all over)."""
         target = self._point[:2]
         distance = self.context.settings.consistency_distance
         for u, v in points:
@@ -149,8 +158,9 @@ class ConfirmTarget(MissionLeaf):
             counts["out of view or too far"] = self._unseen
         notes = ", ".join(f"{n} {what}" for what, n in counts.items())
         target = self.bb.goal.target_object
-        if not (self._counts["said not visible"] or self._counts["pointed elsewhere"]):
-            # Nothing spoke against it: the approach stands.
+        against = self._counts["said not visible"] + self._counts["pointed elsewhere"]
+        if against < REJECTING_REPLIES:
+            # Too little spoke against it: the approach stands.
             self.feedback_message = f"{target} not checkable close by ({notes}); kept"
             return Status.SUCCESS
         x, y = (float(c) for c in self._point[:2])

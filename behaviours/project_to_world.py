@@ -69,6 +69,7 @@ class ProjectToWorld(MissionLeaf):
     def update(self) -> Status:
         projected = project_detection(self.bb.detection)
         if projected is None:
+            self.bb.target_position = None  # not the last step's: nothing is placed now
             return self.fail("no valid depth at the pointed target")
         x, y, depth = projected
         self.bb.target_position = (x, y)

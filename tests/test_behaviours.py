@@ -358,7 +358,6 @@ def test_a_pointer_pointing_elsewhere_close_by_rejects_the_target(state) -> None
     # The target was projected at 1 m; close by, every reply points at the wall, 3 m off.
     ctx = make_context(pointer=ScriptedPointer(["[(335.0, 239.0)]"]))
     state.goal = GOAL
-    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
     ctx.camera.depth = 1.0
     state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
     assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
@@ -397,6 +396,23 @@ def test_a_look_no_nearer_than_the_scan_that_found_the_target_rejects_nothing(st
     assert run(leaf, ctx) == Status.SUCCESS
     assert ctx.models.records == [] and state.rejected_targets == []
     assert leaf.feedback_message == "cup not checkable close by (3 out of view or too far); kept"
+
+
+def test_a_target_found_close_by_is_looked_at_from_there_and_one_miss_keeps_it(state) -> None:
+    """Found from 1.2 m, where a look already counts: no drive, the robot only turns. One
+    "not visible" (a pointer misses a small cup often) and unreadable replies reject nothing."""
+    ctx = make_context(pointer=ScriptedPointer(["[]", "no idea"]))
+    ctx.camera.depth = 1.2
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(335.0, 239.0)])
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    assert run(ApproachToLook(name="ApproachToLook", context=ctx), ctx) == Status.SUCCESS
+    pose = ctx.base.pose()
+    assert (pose.x, pose.y) == pytest.approx((1.0, 1.0))
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    assert run(ConfirmTarget(name="ConfirmTarget", context=ctx), ctx) == Status.SUCCESS
+    assert [r.outcome for r in ctx.models.records] == ["refused", "unreadable", "unreadable"]
+    assert state.rejected_targets == []
 
 
 def test_a_low_target_is_checked_from_where_the_camera_can_see_it(state) -> None:

@@ -267,9 +267,8 @@ def test_an_approach_blocked_by_an_unmapped_box_is_made_from_another_side(hall) 
     target = (5.0, 3.25)  # on the cabinet's front
     rig = Rig(hall)
     context = rig.context()
-    first = Approach(name="probe", context=context)._standoffs(
-        target, (1.0, 2.0), rig.drive.planner
-    )[0]
+    probe = Approach(name="probe", context=context)
+    first = probe._standoffs(target, (1.0, 2.0), rig.drive.planner, probe._tiers())[0]
     truth, box = _with_box(hall, *first, side=0.45)
     rig = Rig(hall, truth)
     context = rig.context()
@@ -810,6 +809,12 @@ def test_a_robot_standing_still_is_corrected_again_only_once_it_has_moved(hall) 
     points = depth_points(sim.camera.capture_depth(4), off, band=(0.08, 1.2))
     match = match_scan(localiser.field, _to_base(points.scan, off), true, fixed, localiser.settings)
     assert match.accepted and match.jump[0] > 0.1, match
+    # A real base's odometry jitters at rest (half a millimetre, 0.02 degrees a frame):
+    # summed over a minute it would look like travel.
+    rng = np.random.default_rng(2)
+    for _ in range(300):
+        jitter = Pose2D(true.x + rng.normal(0, 0.0005), true.y, true.yaw + rng.normal(0, 0.0003))
+        localiser.accept(dataclasses.replace(match, accepted=False, odometry=jitter))
     localiser.accept(match)
     assert localiser.correction == fixed  # standing still: not applied
     moved = Pose2D(true.x - 0.15, true.y, true.yaw)  # the odometry has moved 0.15 m

@@ -46,7 +46,8 @@ def flying_pixels(depth: np.ndarray) -> np.ndarray:
     a depth in between, on nothing. Left in, each edge of a person standing before a wall
     put a streak of points along the rays between them, and the obstacle layer closed a
     corridor with them (tea-01 under `realistic`). A real surface one pixel wide (a pole)
-    has its neighbours above and below on it."""
+    has its neighbours above and below on it. Limit: mixed pixels whose depths agree from
+    row to row (a straight edge a real stereo matcher smears alike) pass as a pole would."""
     tolerance = FLYING_DEPTH + FLYING_DEPTH_PER_M * depth
     padded = np.pad(depth, 1, constant_values=np.nan)
     height, width = depth.shape

@@ -27,6 +27,10 @@ from nava3_bt.mapping.grid import FREE, OccupancyGrid
 COARSE_POINTS = 60  # scan points used by the wide search; the refinement uses all
 UNKNOWN_XY = 1.0  # m (std): the estimate before any match, and the most it can be off
 UNKNOWN_YAW = 30.0  # degrees (std)
+# m and degrees of odometry between two frames (0.2 s) below which the base stands still:
+# summed, a real base's jitter at rest would reopen the update gate (AMCL's update_min_d).
+STILL_XY = 0.002
+STILL_YAW = 0.1
 
 
 @dataclass(frozen=True)
@@ -305,6 +309,8 @@ class DepthScanLocaliser:
         s = self.settings
         travelled = last.distance_to(odometry)
         turned = abs(wrap_angle(odometry.yaw - last.yaw))
+        if travelled < STILL_XY and turned < math.radians(STILL_YAW):
+            return  # a base standing still whose odometry jitters has not moved
         self._travelled += travelled
         self._turned += turned
         self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + s.drift_xy**2 * travelled)
