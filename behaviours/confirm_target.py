@@ -1,13 +1,14 @@
 """ConfirmTarget: ask the Pointing-VLM again from close by before the mission ends there.
 
 A detection from across a room is the weakest claim the search acts on: a small far object,
-a similar object taken for it ("mug" for "cup"), or a point on nothing. From the stand-off
-the target fills the view, so the pointer is asked again in LookAtTarget's frames; the
-mission ends only where it points at the same place again. Where it says "not visible" or
-points elsewhere in every close look (at least two), the place is rejected (`rejected_targets`: PointTarget
-drops later detections there) and the search goes on. Frames that cannot show the target
-(it lies out of the image from here, e.g. below a level camera) or replies that cannot be
-read confirm nothing and reject nothing: the approach stands, as it would without the check.
+a similar object taken for it ("mug" for "cup"), or a point on nothing. From where
+ApproachToLook brought the robot the target fills more of the view, so the pointer is asked
+again in LookAtTarget's frames; the mission ends only where it points at the same place
+again. Where at least two readable replies say "not visible" or point elsewhere and none
+confirms, the place is rejected (`rejected_targets`: PointTarget drops later detections
+there) and the search goes on. Frames that are no close look (the target out of the image,
+or no nearer than the scan that found it: `close_limit`) and unreadable replies confirm
+nothing and reject nothing: the approach stands, as it would without the check.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from nava3_bt.workers import WorkerCall
 
 IMAGE_MARGIN = 20  # px: a target this near the image border is too cut off to check
 # m: farther, a look is no closer than the scan that found the target (the pointer is no
-# surer from there): ApproachToLook leaves the robot no farther than this.
+# surer from there), whatever the scan's distance.
 CLOSE_LOOK = 3.5
 # A look is closer than the scan's when it is this much nearer the target, or at most
 # CLOSE_ENOUGH m away (a target found from 1.5 m is checked from there).

@@ -488,18 +488,25 @@ def _crated_corridor(write_world):
     return world, truth
 
 
+def _crated_rig(write_world, region: RegionOption):
+    """The crated corridor, the robot in it facing -x, a fresh mission exploring `region`."""
+    world, truth = _crated_corridor(write_world)
+    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
+    py_trees.tests.clear_blackboard()
+    state = blackboard.reset_mission_state("find the cup")
+    state.region = region
+    return rig, state
+
+
 def test_a_waypoint_whose_way_live_obstacles_close_notes_its_region_for_later(
     write_world,
 ) -> None:
     """The crates close the way to the South room's door: GoToWaypoint fails (after a look
     round) and notes the region as closed, so that the search comes back to it (a closed
     way may open: a person walks on) rather than counting it searched."""
-    world, truth = _crated_corridor(write_world)
-    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
-    py_trees.tests.clear_blackboard()
-    state = blackboard.reset_mission_state("find the cup")
-    state.region = RegionOption(
-        "South room", "room", ((0.0, 0.0), (10.0, 0.0), (10.0, 3.0), (0.0, 3.0))
+    rig, state = _crated_rig(
+        write_world,
+        RegionOption("South room", "room", ((0.0, 0.0), (10.0, 0.0), (10.0, 3.0), (0.0, 3.0))),
     )
     state.waypoint = (1.5, 1.5)
     messages = rig.tick(GoToWaypoint(name="GoToWaypoint", context=rig.context()), 60.0)
@@ -516,12 +523,9 @@ def test_an_approach_whose_every_side_live_obstacles_close_notes_its_region(
     """A target seen in the South room, but the crates close the corridor to its door: the
     approach gives up (each side refused) and notes the region as closed, as GoToWaypoint
     does, so that the search comes back to the target's room."""
-    world, truth = _crated_corridor(write_world)
-    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
-    py_trees.tests.clear_blackboard()
-    state = blackboard.reset_mission_state("find the cup")
-    state.region = RegionOption(
-        "Corridor", "room", ((0.0, 3.0), (10.0, 3.0), (10.0, 4.8), (0.0, 4.8))
+    rig, state = _crated_rig(
+        write_world,
+        RegionOption("Corridor", "room", ((0.0, 3.0), (10.0, 3.0), (10.0, 4.8), (0.0, 4.8))),
     )
     state.target_position = (1.5, 1.5)
     leaf = Approach(name="Approach", context=rig.context())
