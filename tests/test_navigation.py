@@ -32,6 +32,7 @@ from nava3_bt.navigation.localisation import (
     DepthScanLocaliser,
     DistanceField,
     LocalisedBase,
+    Match,
     OdometryLocaliser,
     match_scan,
 )
@@ -558,6 +559,32 @@ def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_a
     assert rig.sim.base.contacts == 0
 
 
+def test_marks_seen_from_afar_that_a_look_round_cannot_show_cost_one_look_round(
+    write_world,
+) -> None:
+    """Behind the west crate, out of sight from the robot, lie marks seen only from afar
+    (2.4 m away, seen from 5 m): they ask for a look round, but once the robot has looked
+    round at a spot, the next closed goal from there is given up at once (it turned round
+    again for each of six waypoints, 8 s each: ws-01, realistic-navigation)."""
+    world, truth = _crated_corridor(write_world)
+    rig = Rig(world, truth_world=truth, start=Pose2D(5.0, 3.9, math.pi))
+    marks = rig.layer.marks
+    for y in np.arange(3.3, 4.55, 0.05):
+        row, col = rig.layer.frame.cell_of(2.65, float(y))
+        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+        marks.seen_from[row, col] = 5.0
+    rig.drive.start((1.5, 3.9))
+    assert rig.drive_for(60.0) == Status.FAILURE
+    assert "no way past what it sees: looking round" in rig.messages
+    rig.messages.clear()
+    rig.drive.start((1.5, 1.5))  # in the South room, past the same crate
+    status = rig.drive_for(60.0)
+    rig.compute.shutdown()
+    assert status == Status.FAILURE
+    assert "no way past what it sees: looking round" not in rig.messages, rig.messages[-3:]
+    assert rig.sim.base.contacts == 0
+
+
 def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
     write_world,
 ) -> None:
@@ -583,6 +610,93 @@ def test_a_person_walking_through_the_only_gap_is_waited_for_not_given_up_on(
     assert "someone in the way, waiting" in rig.messages
     assert rig.sim.base.contacts == 0
     assert rig.sim.base.true_pose().x < 3.0
+
+
+# A hall parted at x = 5 but for a gap by the south wall (the planner just passes it) and
+# one by the north wall, 8 m further round.
+GAPPED_HALL = """\
+name: gapped hall
+areas:
+  - id: hall
+    label: Hall
+    polygon: {min: [0.0, 0.0], max: [10.0, 6.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
+  - {id: east, from: [10.0, 0.0], to: [10.0, 6.0]}
+  - {id: north, from: [10.0, 6.0], to: [0.0, 6.0]}
+  - {id: west, from: [0.0, 6.0], to: [0.0, 0.0]}
+  - {id: partition, from: [5.0, 1.5], to: [5.0, 5.0]}
+furniture:
+  - {id: shelf-south, category: shelf, pose: [5.0, 1.12, 0], size: [0.3, 0.6, 1.5], color: wood}
+"""
+
+
+def test_a_door_closed_only_by_marks_seen_from_afar_is_gone_to_and_found_open(
+    write_world,
+) -> None:
+    """Marks in the North room's door, seen only from 5 m (a jamb placed there through a
+    yaw error, a person long gone), close every way to the room. The robot does not give
+    the goal up from the corridor: it drives to look, its rays clear the door, and it goes
+    through. Without the plan round only what was seen from near, it gave the goal up
+    after a look round, and the room with it."""
+    world = load_world_file(write_world(CORRIDOR_BETWEEN_ROOMS))
+    rig = Rig(world, start=Pose2D(2.0, 3.9, 0.0))
+    marks = rig.layer.marks
+    for x in np.arange(8.25, 8.76, 0.05):
+        for y in (4.75, 4.8, 4.85):
+            row, col = rig.layer.frame.cell_of(float(x), y)
+            marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+            marks.seen_from[row, col] = 5.0
+    status = rig.go((8.5, 6.5), 90.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert not any("close the way" in m for m in rig.messages)
+
+
+def test_marks_seen_from_afar_are_left_out_only_of_the_last_plan_tried(hall) -> None:
+    """A mark keeps the nearest range it was seen from: `seen_near` leaves out those seen
+    only from afar unless they lie near the robot; seen again from near, one counts."""
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    marks = layer.marks
+    far, near = layer.frame.cell_of(8.0, 2.0), layer.frame.cell_of(2.0, 2.0)
+    for cell in (far, near):
+        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 0.0, 20, 1.0
+        marks.seen_from[cell] = 6.0
+    doubted = layer.marked(1.0, seen_near=(1.0, 2.0, 2.5))
+    assert layer.marked(1.0)[far] and not doubted[far]
+    assert doubted[near]  # 1 m from the robot: it would see it again before reaching it
+    marks.seen_from[far] = 1.5
+    assert layer.marked(1.0, seen_near=(1.0, 2.0, 2.5))[far]
+
+
+def test_marks_by_the_map_count_in_plans_from_where_the_robot_stalled(write_world) -> None:
+    """The shelf by the south gap stands 0.13 m further in than the map has it (0.63 m
+    left, the footprint's arcs need 0.64): its marks lie by the map's own shelf, which the
+    planner leaves out (a wall seen through a pose error would narrow every door), so plans
+    go through the gap and the follower's arcs refuse it. Once the robot has stalled by the
+    gap, plans count the marks by the map round that spot, from anywhere, for a while: the
+    next goal's plan goes round by the north gap (mra-06, realistic-navigation: every plan
+    went through the gap, and the robot stood at it turning for the whole mission)."""
+    world = load_world_file(write_world(GAPPED_HALL))
+    moved = _moved(world, ("shelf-south",), -0.13)
+    rig = Rig(world, truth_world=moved, start=Pose2D(1.0, 1.0, 0.0))
+    status = rig.go((9.0, 1.0), 120.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert "stalled, replanning (1/3)" in rig.messages
+    stalls = list(rig.drive._stalls)
+    assert stalls and all(abs(x - 4.5) < 0.6 and y < 1.0 for x, y, _ in stalls)
+    now = rig.sim.clock.now()
+    through = rig.drive._plan((1.0, 1.0), (9.0, 1.0), now).path
+    assert through and _crossing(through, 5.0) < 1.0  # the marks by the map left out
+    discs = tuple((x, y, 1.5) for x, y, _ in stalls)
+    round_ = rig.drive._plan((1.0, 1.0), (9.0, 1.0), now, discs).path
+    assert round_ and _crossing(round_, 5.0) > 5.0  # by the north gap
+
+
+def _crossing(path: list[tuple[float, float]], x: float) -> float:
+    """The y at which a path first passes `x`."""
+    return next(py for px, py in path if px >= x)
 
 
 def test_the_arc_a_command_drives_is_predicted_from_the_velocity_the_base_has(hall) -> None:
@@ -834,6 +948,39 @@ def test_a_featureless_corridor_does_not_make_the_estimate_jump(write_world) -> 
     estimate = localiser.correction.compose(believed)
     assert abs(estimate.x - believed.x) < 0.05  # along the corridor: not observed, not moved
     assert abs(estimate.y - true.y) < abs(believed.y - true.y)  # across it: corrected
+
+
+def test_matches_along_a_corridor_leave_the_estimate_unknown_along_it(hall) -> None:
+    """A match that observes only across a corridor shrinks the estimate's variance only
+    across it: 20 m down a corridor the position along it is known no better than
+    odometry's drift, so the next match that sees a door is searched for that widely
+    (once it was believed to 0.1 m: a slip left the estimate 0.27 m off along the corridor,
+    and the door at its end was read as closed by its own jamb); across it the search
+    stays as narrow as before (widened everywhere, it let moved furniture pull the
+    estimate across a room)."""
+    localiser = DepthScanLocaliser(build_map(hall).grid)
+    full = Match(Pose2D(0.0, 0.0, 0.0), 0.95, 0.0, True, 100, odometry=Pose2D(0.0, 0.0, 0.0))
+    localiser.accept(full)  # localised: as good as one match
+    assert localiser.search_settings().prior_xy == pytest.approx(0.1)
+    for k in range(1, 101):  # 20 m, a match every 0.2 m
+        odometry = Pose2D(0.2 * k, 0.0, 0.0)
+        along = Match(
+            localiser.correction, 0.9, 0.3, True, 100, odometry=odometry, unobserved=(1.0, 0.0)
+        )
+        localiser.accept(along)
+    across = localiser.covariance_xy[1, 1]
+    assert math.sqrt(localiser.covariance_xy[0, 0]) > 0.2  # drift: 0.05 m per root metre
+    assert math.sqrt(across) < 0.05
+    search = localiser.search_settings()  # an ellipse along the corridor
+    assert search.prior_along_xy > 0.2 and search.prior_xy == pytest.approx(0.1)
+    assert search.prior_axis is not None and abs(search.prior_axis[0]) == pytest.approx(1.0)
+    # A match seeing the door puts the robot 0.2 m further along: it is taken in, at the
+    # capped step per update, and the estimate is localised along the corridor again.
+    for k in range(101, 111):
+        odometry = Pose2D(0.2 * k, 0.0, 0.0)
+        localiser.accept(Match(Pose2D(0.2, 0.0, 0.0), 0.95, 0.0, True, 100, odometry=odometry))
+    assert localiser.correction.x == pytest.approx(0.2, abs=0.02)
+    assert math.sqrt(localiser.covariance_xy[0, 0]) < 0.05
 
 
 def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None:

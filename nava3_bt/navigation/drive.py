@@ -27,6 +27,7 @@ Status = py_trees.common.Status
 Point2 = tuple[float, float]
 # Cell centres (N, 2) an arc must keep clear of, and how much nearer each counts (N,) m.
 Solids = tuple[np.ndarray, np.ndarray]
+Disc = tuple[float, float, float]  # x, y, radius (m)
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
 WAIT_SECONDS = 3.0  # something on the path that a new plan did not pass: wait, then replan
 # s waited, planning again every second, for people who close every way (one who stopped in
@@ -45,6 +46,9 @@ CHECK_STEP = 0.05  # m between footprint checks along the path ahead
 # path is checked from is a few centimetres off the truth.
 AHEAD_MARGIN = 0.06  # less than the planner's safety margin: a path it plans passes
 RECENT_SECONDS = 1.5  # s: besides what stands, the marks a fallback plan still avoids
+# m: the last fallback plan avoids only the marks seen from this near, or lying this near:
+# the range within which a 2 degree yaw error places a mark less than 0.1 m off.
+SEEN_NEAR = 2.5
 # The camera sees only ahead: before the footprint enters space no ray has passed over for
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
@@ -79,6 +83,14 @@ ROUND_SEEN = 0.6  # the fraction of the ring's floor that counts as looked round
 # waited for again (WAITED_SPOT m, ROUND_MEMORY s).
 REPLAN_SECONDS = 1.0
 WAITED_SPOT = 0.5
+# The planner leaves out the marks by the map's obstacles (a wall seen through a pose error
+# would narrow every door), the follower's arcs keep clear of them: where furniture moved
+# into a gap, the robot stood at it turning for the whole mission, every plan through the
+# gap its arcs refused (mra-06, realistic-navigation). Stalled, it plans from then on with
+# those marks within TIGHT_REACH m of the spot, for STALL_MEMORY s (kept across goals: the
+# next goal's plan went the same way).
+TIGHT_REACH = 1.5
+STALL_MEMORY = 120.0
 
 
 @dataclass(frozen=True)
@@ -136,6 +148,8 @@ class PathDrive:
         self._last_progress = 0.0
         # Where and when a wait for movers closing the way ran out (kept across goals).
         self._waited_out: tuple[float, float, float] | None = None
+        self._stalls: list[tuple[float, float, float]] = []  # where and when it stalled, likewise
+        self._looked_round_at: tuple[float, float, float] | None = None  # and looked round
 
     def start(self, goal: Point2) -> None:
         self.goal = goal
@@ -167,12 +181,15 @@ class PathDrive:
         # drive on (turning, at speed) until its watchdog stopped it. Brake while planning.
         self.base.stop()
         self._speed = 0.0
+        now = self.clock.now()
+        self._stalls = [s for s in self._stalls if now - s[2] < STALL_MEMORY]
+        by_map = tuple((x, y, TIGHT_REACH) for x, y, _ in self._stalls)
         self._plan_call = self.compute.submit(
-            "planner", "plan", f"{start} -> {self.goal}", self._plan, start, self.goal,
-            self.clock.now(),
+            "planner", "plan", f"{start} -> {self.goal}", self._plan, start, self.goal, now,
+            by_map,
         )  # fmt: skip
 
-    def _plan(self, start: Point2, goal: Point2, now: float) -> Plan:
+    def _plan(self, start: Point2, goal: Point2, now: float, by_map: tuple[Disc, ...] = ()) -> Plan:
         """On the prior map, or the prior map with the live layer's marks (worker thread)."""
         if self.layer is None:
             return Plan(self.planner.plan(start, goal))
@@ -181,19 +198,29 @@ class PathDrive:
         # around what stands and what it saw in the last moment (a person who walked by
         # leaves a trail of marks until they decay or a ray passes over them). Never
         # around less: a path through a box out of view leads the robot up to it to wait
-        # there and plan the same path again. Failing that the goal is out of reach.
-        for memory, unseen, standing in (
-            (None, True, False),
-            (None, False, False),
-            (RECENT_SECONDS, False, True),
+        # there and plan the same path again. Failing that, around those of them seen from
+        # near (or lying near): what was seen only from afar may be a wall's edge placed
+        # through the pose error (a door 4 m down a corridor, whose jamb's image closed
+        # Meeting Room A for the whole mission), and the robot goes to look (Nav2's
+        # ClearCostmapExceptRegion); near it, the follower stops before it, and the plan
+        # from there counts it. Failing that the goal is out of reach. `by_map`: where it
+        # stalled, the marks by the map count too (TIGHT_REACH).
+        for memory, unseen, standing, seen_near in (
+            (None, True, False, None),
+            (None, False, False, None),
+            (RECENT_SECONDS, False, True, None),
+            (RECENT_SECONDS, False, True, (*start, SEEN_NEAR)),
         ):
-            grid = self.layer.fused(now, within=memory, unseen=unseen, standing=standing)
+            grid = self.layer.fused(
+                now, within=memory, unseen=unseen, standing=standing, seen_near=seen_near,
+                by_map=by_map,
+            )  # fmt: skip
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
                 return Plan(path)
         if not self.planner.plan(start, goal):
             return Plan(None)
-        settled = self.layer.fused(now, unseen=False, fleeting=False)
+        settled = self.layer.fused(now, unseen=False, fleeting=False, by_map=by_map)
         movers = bool(GridPlanner(settled, self.planner.settings).plan(start, goal))
         return Plan(None, closed_by_marks=True, closed_by_movers=movers)
 
@@ -264,6 +291,8 @@ class PathDrive:
             if self._replans >= self.max_replans:
                 return DriveOutcome(Status.FAILURE, "path blocked")
             self._replans += 1
+            if not collided:
+                self._stalls.append((pose.x, pose.y, now))
             # No backing up: the camera sees only ahead, and reversing into space it has not
             # seen is how robots hit things (Nav2's BackUp). Plan again from here instead.
             self._request_plan()
@@ -455,12 +484,19 @@ class PathDrive:
 
     def _looked_round(self) -> bool:
         """Whether the floor round the robot was looked at lately (a look round, or the
-        last goal's: the next goal from the same spot need not turn again)."""
+        last goal's: the next goal from the same spot need not turn again), and nothing
+        near it was seen only from afar (a door down a corridor seen closed from 5 m: once
+        by it, the robot had driven past it looking ahead, the ring round it seen, and
+        gave the room up without a look at the door)."""
         assert self.layer is not None
-        pose = self.base.pose()
-        seen = self.layer.looked_fraction(
-            pose.x, pose.y, ROUND_RING, self.clock.now(), within=ROUND_MEMORY
-        )
+        pose, now = self.base.pose(), self.clock.now()
+        if self._looked_round_at is not None:
+            x, y, when = self._looked_round_at
+            if math.dist((x, y), (pose.x, pose.y)) < WAITED_SPOT and now - when < ROUND_MEMORY:
+                return True  # what it saw only from afar and could not see again, it cannot
+        if self.layer.seen_from_afar(pose.x, pose.y, SEEN_NEAR, now):
+            return False
+        seen = self.layer.looked_fraction(pose.x, pose.y, ROUND_RING, now, within=ROUND_MEMORY)
         return seen >= ROUND_SEEN
 
     def _look_round(self) -> DriveOutcome:
@@ -473,6 +509,8 @@ class PathDrive:
             self.base.set_velocity(0.0, LOOK_TURN_RATE)
             return DriveOutcome(Status.RUNNING, "no way past what it sees: looking round")
         self._round_since = None
+        pose = self.base.pose()
+        self._looked_round_at = (pose.x, pose.y, now)
         self._request_plan()
         return DriveOutcome(Status.RUNNING, "looked round, planning again")
 

@@ -6,6 +6,7 @@ the path follower checks the path ahead against it every tick."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,19 +33,23 @@ class LayerMarks:
     # stood there then. What the follower may drive into (the camera sees only ahead).
     looked_at: np.ndarray
     top: np.ndarray  # the highest hit in it since it was last seen free (m; -inf: none)
+    # The nearest the camera was to it when it was seen occupied, since it was last seen
+    # free (m; inf: never): a mark seen only from afar may be a wall's edge placed through
+    # the yaw error times the range (and stereo's depth error grows with the range squared).
+    seen_from: np.ndarray
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
         never = np.full(shape, -np.inf, dtype=np.float64)
         return cls(
             never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
-            np.full(shape, -np.inf, dtype=np.float32),
+            np.full(shape, -np.inf, dtype=np.float32), np.full(shape, np.inf, dtype=np.float32),
         )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
             self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
-            self.top.copy(),
+            self.top.copy(), self.seen_from.copy(),
         )  # fmt: skip
 
 
@@ -128,7 +133,8 @@ class ObstacleLayer:
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
         if points.obstacles.size:
-            near = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy) <= half
+            ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
+            near = ranges <= half
             hits = points.obstacles[near]
             rows, cols, ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
             # Once per cell however many points hit it, with the highest of them.
@@ -137,12 +143,16 @@ class ObstacleLayer:
             flat = flat[order]
             first = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
             highest = np.maximum.reduceat(points.obstacle_heights[near][ok][order], first)
+            nearest = np.minimum.reduceat(ranges[near][ok][order], first).astype(np.float32)
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
             lapsed = ~self._holds(seen_at[rows, cols], frames[rows, cols], now)
             marks.top[rows, cols] = np.maximum(
                 np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
+            )
+            marks.seen_from[rows, cols] = np.minimum(
+                np.where(lapsed, np.inf, marks.seen_from[rows, cols]), nearest
             )
             seen_at[rows, cols] = now
             moved = (now - free_at[rows, cols]) <= self.settings.moved_in
@@ -158,6 +168,7 @@ class ObstacleLayer:
         marks.seen_at[rows, cols] = -np.inf
         marks.frames[rows, cols] = 0
         marks.top[rows, cols] = -np.inf
+        marks.seen_from[rows, cols] = np.inf
 
     def _cells_in_grid(
         self, xs: np.ndarray, ys: np.ndarray
@@ -188,13 +199,19 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
+        seen_near: tuple[float, float, float] | None = None,
+        by_map: Sequence[tuple[float, float, float]] = (),
     ) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
         already has. `standing`, with `within`: the marks of what stands (seen in
         `static_frames` frames, never on floor seen free just before) are kept while they
         hold, however long ago they were seen: only what moved there lapses sooner.
         `fleeting=False`: only the marks of what stands (no person walking, nothing seen
-        for the first time a moment ago)."""
+        for the first time a moment ago). `seen_near` (x, y, reach): only the marks seen
+        from within `reach` of the camera, or lying within `reach` of (x, y). `by_map`
+        (x, y, reach): within `reach` of (x, y), the marks by the map's obstacles count too
+        (furniture moved into a gap: where the robot stands, they are where the camera saw
+        them)."""
         if standing and within is None:
             raise ValueError("standing keeps marks beyond `within`: give `within` with it")
         live = self._live(now)
@@ -206,7 +223,22 @@ class ObstacleLayer:
             live &= recent
         if not fleeting:
             live &= stands
-        return live & ~self.near_prior
+        if seen_near is not None:
+            live &= (self.marks.seen_from <= seen_near[2]) | self._disc(*seen_near)
+        away = ~self.near_prior
+        for disc in by_map:
+            away |= self._disc(*disc)
+        return live & away
+
+    def _disc(self, x: float, y: float, reach: float) -> np.ndarray:
+        """The cells whose centres lie within `reach` of (x, y), as a mask of the grid."""
+        mask = np.zeros((self.frame.height, self.frame.width), dtype=bool)
+        rows, cols = self._window(x, y, reach)
+        rr, cc = np.ogrid[rows, cols]
+        centres_x = self.frame.origin_x + (cc + 0.5) * self.frame.resolution
+        centres_y = self.frame.origin_y + (rr + 0.5) * self.frame.resolution
+        mask[rows, cols] = np.hypot(centres_x - x, centres_y - y) <= reach
+        return mask
 
     def fused(
         self,
@@ -216,13 +248,17 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
+        seen_near: tuple[float, float, float] | None = None,
+        by_map: Sequence[tuple[float, float, float]] = (),
     ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
         grow the marks by the unseen depth (their far sides were not seen); `within`,
-        `standing` and `fleeting` as in `marked`."""
+        `standing`, `fleeting`, `seen_near` and `by_map` as in `marked`."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
-        marked = self.marked(now, within, standing=standing, fleeting=fleeting)
+        marked = self.marked(
+            now, within, standing=standing, fleeting=fleeting, seen_near=seen_near, by_map=by_map
+        )
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
@@ -254,6 +290,20 @@ class ObstacleLayer:
         live = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
         moved = (now - self.marks.free_at[rows, cols]) <= self.settings.moved_in
         return bool(2 * (live & moved).sum() > live.sum())
+
+    def seen_from_afar(
+        self, x: float, y: float, reach: float, now: float, *, farther: float = 1.0
+    ) -> bool:
+        """Whether a live mark within `reach` of (x, y), away from the map, was seen only
+        from more than `farther` m beyond `reach` (the robot has come near it since: a look
+        would show it again, or clear it; the camera stands off the robot's centre)."""
+        rows, cols = self._window(x, y, reach)
+        live = self._live(now, rows, cols) & ~self.near_prior[rows, cols]
+        live &= self.marks.seen_from[rows, cols] > reach + farther
+        if not live.any():
+            return False
+        centres = self._centres(live, rows, cols)
+        return bool((np.hypot(centres[:, 0] - x, centres[:, 1] - y) <= reach).any())
 
     def clearance(
         self, x: float, y: float, reach: float, now: float, *, near_map: bool = False
