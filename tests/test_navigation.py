@@ -32,7 +32,6 @@ from nava3_bt.navigation.localisation import (
     DepthScanLocaliser,
     DistanceField,
     LocalisedBase,
-    Match,
     OdometryLocaliser,
     match_scan,
 )
@@ -948,39 +947,6 @@ def test_a_featureless_corridor_does_not_make_the_estimate_jump(write_world) -> 
     estimate = localiser.correction.compose(believed)
     assert abs(estimate.x - believed.x) < 0.05  # along the corridor: not observed, not moved
     assert abs(estimate.y - true.y) < abs(believed.y - true.y)  # across it: corrected
-
-
-def test_matches_along_a_corridor_leave_the_estimate_unknown_along_it(hall) -> None:
-    """A match that observes only across a corridor shrinks the estimate's variance only
-    across it: 20 m down a corridor the position along it is known no better than
-    odometry's drift, so the next match that sees a door is searched for that widely
-    (once it was believed to 0.1 m: a slip left the estimate 0.27 m off along the corridor,
-    and the door at its end was read as closed by its own jamb); across it the search
-    stays as narrow as before (widened everywhere, it let moved furniture pull the
-    estimate across a room)."""
-    localiser = DepthScanLocaliser(build_map(hall).grid)
-    full = Match(Pose2D(0.0, 0.0, 0.0), 0.95, 0.0, True, 100, odometry=Pose2D(0.0, 0.0, 0.0))
-    localiser.accept(full)  # localised: as good as one match
-    assert localiser.search_settings().prior_xy == pytest.approx(0.1)
-    for k in range(1, 101):  # 20 m, a match every 0.2 m
-        odometry = Pose2D(0.2 * k, 0.0, 0.0)
-        along = Match(
-            localiser.correction, 0.9, 0.3, True, 100, odometry=odometry, unobserved=(1.0, 0.0)
-        )
-        localiser.accept(along)
-    across = localiser.covariance_xy[1, 1]
-    assert math.sqrt(localiser.covariance_xy[0, 0]) > 0.2  # drift: 0.05 m per root metre
-    assert math.sqrt(across) < 0.05
-    search = localiser.search_settings()  # an ellipse along the corridor
-    assert search.prior_along_xy > 0.2 and search.prior_xy == pytest.approx(0.1)
-    assert search.prior_axis is not None and abs(search.prior_axis[0]) == pytest.approx(1.0)
-    # A match seeing the door puts the robot 0.2 m further along: it is taken in, at the
-    # capped step per update, and the estimate is localised along the corridor again.
-    for k in range(101, 111):
-        odometry = Pose2D(0.2 * k, 0.0, 0.0)
-        localiser.accept(Match(Pose2D(0.2, 0.0, 0.0), 0.95, 0.0, True, 100, odometry=odometry))
-    assert localiser.correction.x == pytest.approx(0.2, abs=0.02)
-    assert math.sqrt(localiser.covariance_xy[0, 0]) < 0.05
 
 
 def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None:

@@ -27,7 +27,6 @@ from nava3_bt.mapping.grid import FREE, OccupancyGrid
 COARSE_POINTS = 60  # scan points used by the wide search; the refinement uses all
 UNKNOWN_XY = 1.0  # m (std): the estimate before any match, and the most it can be off
 UNKNOWN_YAW = 30.0  # degrees (std)
-UNOBSERVED_XY = 100.0  # m (std): a match's error in a direction it did not observe
 # m and degrees of odometry between two frames (0.2 s) below which the base stands still:
 # summed, a real base's jitter at rest would reopen the update gate (AMCL's update_min_d).
 STILL_XY = 0.002
@@ -64,11 +63,6 @@ class MatchSettings:
     better_fit: float = 0.15  # how much better a large correction must fit than the estimate
     prior_xy: float = 0.6  # m: odometry's own uncertainty, a prior on the search...
     prior_yaw: float = 15.0  # degrees
-    # ...but `prior_along_xy` along the unit direction `prior_axis` (map frame), where the
-    # estimate is least known (down a corridor): an ellipse, not a circle that widened
-    # everywhere let moved furniture pull the estimate across a room (mrb-06, bal-02).
-    prior_axis: tuple[float, float] | None = None
-    prior_along_xy: float = 0.6
     # ...narrowed to the estimate's own (its variance, above) once it is localised, but no
     # narrower than this: a match 0.1 m off a well-localised estimate must fit clearly
     # better than the estimate does (chairs moved since the map was made fit as well).
@@ -94,9 +88,6 @@ class Match:
     # How well the scan lies on the map at the prediction: a large correction must fit
     # clearly better than the estimate it replaces (repeated structure fits as well).
     predicted_quality: float = 0.0
-    # The unit direction (map frame) the match did not observe (along a featureless
-    # corridor), or None: the estimate's variance along it must not shrink.
-    unobserved: tuple[float, float] | None = None
 
     @property
     def pose(self) -> Pose2D:
@@ -170,15 +161,7 @@ def match_scan(
         fit = np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
         # The motion prior: odometry is roughly right, so a far candidate needs a better fit
         # (repeated structure one door further is the commonest wrong match).
-        dx, dy = xs - predicted.x, ys - predicted.y
-        if settings.prior_axis is None:
-            offset = np.hypot(dx, dy) / settings.prior_xy
-        else:
-            ax, ay = settings.prior_axis
-            offset = np.hypot(
-                (dx * ax + dy * ay) / settings.prior_along_xy,
-                (dy * ax - dx * ay) / settings.prior_xy,
-            )
+        offset = np.hypot(xs - predicted.x, ys - predicted.y) / settings.prior_xy
         turn = (
             np.degrees(np.abs(np.angle(np.exp(1j * (yaws - predicted.yaw))))) / settings.prior_yaw
         )
@@ -224,11 +207,9 @@ def match_scan(
         quality = float(fit[k])  # how well the scan lies on the map, prior aside
     pose = centre
     narrow = float(np.sqrt(max(spreads[0], 0.0)))
-    unobserved = None
     if spread > settings.max_spread and narrow <= settings.max_spread:
         # Observed across the corridor only: keep the prediction along it.
         along = axes[:, 1]
-        unobserved = (float(along[0]), float(along[1]))
         shift = (pose.x - predicted.x) * along[0] + (pose.y - predicted.y) * along[1]
         pose = Pose2D(pose.x - shift * along[0], pose.y - shift * along[1], pose.yaw)
     if yaw_spread > math.radians(settings.search_yaw) / 2:
@@ -240,9 +221,7 @@ def match_scan(
     at_prediction = float(
         scores(np.array([predicted.x]), np.array([predicted.y]), np.array([predicted.yaw]))[0][0]
     )
-    return Match(
-        found, quality, spread, accepted, points, jump, odom_pose, at_prediction, unobserved
-    )
+    return Match(found, quality, spread, accepted, points, jump, odom_pose, at_prediction)
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -296,20 +275,10 @@ class DepthScanLocaliser:
         self._odometry: Pose2D | None = None
         self._travelled = 0.0  # m
         self._turned = 0.0  # rad
-        # The estimate's covariance (m^2, 2x2 in the map frame) and yaw variance (rad^2):
-        # unknown at the start, so the first matches count in full; they grow with the
-        # odometry travelled and shrink at each match, the position's only in the
-        # directions the match observed. Along a corridor nothing is observed: a slip there
-        # left the estimate 0.27 m off along it, believed to 0.1 m, and the door at its end
-        # (the first view that showed the error) was matched only within that and read as
-        # closed by its own jamb (mra-02, realistic-navigation).
-        self.covariance_xy = np.eye(2) * UNKNOWN_XY**2
+        # The estimate's variance (m^2, rad^2): unknown at the start, so the first matches
+        # count in full; it grows with the odometry travelled and shrinks at each match.
+        self.variance_xy = UNKNOWN_XY**2
         self.variance_yaw = math.radians(UNKNOWN_YAW) ** 2
-
-    @property
-    def variance_xy(self) -> float:
-        """The position's variance in its least known direction (m^2)."""
-        return float(np.linalg.eigvalsh(self.covariance_xy)[-1])
 
     @property
     def _match_variances(self) -> tuple[float, float]:
@@ -319,20 +288,14 @@ class DepthScanLocaliser:
 
     def search_settings(self) -> MatchSettings:
         """The settings the next match searches with: the motion prior as wide as the
-        estimate is uncertain (`prior_floor_*` .. `prior_*`), in each direction."""
+        estimate is uncertain (`prior_floor_*` .. `prior_*`)."""
         s = self.settings
         r_xy, r_yaw = self._match_variances
-        values, axes = np.linalg.eigh(self.covariance_xy)
-
-        def bounded(variance: float) -> float:
-            return min(s.prior_xy, max(s.prior_floor_xy, math.sqrt(variance + r_xy)))
-
+        xy = math.sqrt(self.variance_xy + r_xy)
         yaw = math.degrees(math.sqrt(self.variance_yaw + r_yaw))
         return dataclasses.replace(
             s,
-            prior_xy=bounded(float(values[0])),
-            prior_axis=(float(axes[0, 1]), float(axes[1, 1])),
-            prior_along_xy=bounded(float(values[1])),
+            prior_xy=min(s.prior_xy, max(s.prior_floor_xy, xy)),
             prior_yaw=min(s.prior_yaw, max(s.prior_floor_yaw, yaw)),
         )
 
@@ -350,23 +313,15 @@ class DepthScanLocaliser:
             return  # a base standing still whose odometry jitters has not moved
         self._travelled += travelled
         self._turned += turned
-        grown = self.covariance_xy + np.eye(2) * s.drift_xy**2 * travelled
-        values, axes = np.linalg.eigh(grown)
-        self.covariance_xy = axes @ np.diag(np.minimum(values, UNKNOWN_XY**2)) @ axes.T
+        self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + s.drift_xy**2 * travelled)
         self.variance_yaw = min(
             math.radians(UNKNOWN_YAW) ** 2,
             self.variance_yaw + math.radians(s.drift_yaw) ** 2 * turned,
         )
 
-    def _measured(self, match: Match) -> None:
-        """A correction taken whole: the estimate is now as good as one match, but where
-        the match observed nothing."""
-        r_xy, self.variance_yaw = self._match_variances
-        covariance = np.eye(2) * r_xy
-        if match.unobserved is not None:
-            along = np.array(match.unobserved)
-            covariance += np.outer(along, along) * float(along @ self.covariance_xy @ along)
-        self.covariance_xy = covariance
+    def _measured(self) -> None:
+        """A correction taken whole: the estimate is now as good as one match."""
+        self.variance_xy, self.variance_yaw = self._match_variances
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
@@ -398,7 +353,7 @@ class DepthScanLocaliser:
             # well is another reading of moved furniture (mrb-04: 0.24 m off from a start
             # given exactly, the prediction fitting 0.90 of the points, the match 0.92).
             self.correction = match.correction
-            self._measured(match)
+            self._measured()
             return
         if large:
             # A large error (a drifted start, a slip): relocalise at once, but only once
@@ -413,7 +368,7 @@ class DepthScanLocaliser:
             self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
-                self._measured(match)
+                self._measured()
             return
         self._pending, self._agreeing = None, 0
         # Blend in the robot's own frame (where it is, not about the odometry origin, where
@@ -421,17 +376,11 @@ class DepthScanLocaliser:
         here = self.correction.compose(match.odometry)
         there = match.pose
         r_xy, r_yaw = self._match_variances
-        measurement = np.eye(2) * r_xy
-        if match.unobserved is not None:  # no information along it: an infinite variance
-            along = np.array(match.unobserved)
-            measurement += np.outer(along, along) * UNOBSERVED_XY**2
-        gain = self.covariance_xy @ np.linalg.inv(self.covariance_xy + measurement)
+        w = self.variance_xy / (self.variance_xy + r_xy)
         w_yaw = self.variance_yaw / (self.variance_yaw + r_yaw)
-        self.covariance_xy = (np.eye(2) - gain) @ self.covariance_xy
-        self.covariance_xy = 0.5 * (self.covariance_xy + self.covariance_xy.T)
+        self.variance_xy *= 1.0 - w
         self.variance_yaw *= 1.0 - w_yaw
-        dx, dy = gain @ np.array([there.x - here.x, there.y - here.y])
-        dx, dy = float(dx), float(dy)
+        dx, dy = w * (there.x - here.x), w * (there.y - here.y)
         step = math.hypot(dx, dy)
         if step > s.max_step_xy:
             dx, dy = dx * s.max_step_xy / step, dy * s.max_step_xy / step
