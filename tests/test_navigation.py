@@ -779,6 +779,29 @@ def test_a_yaw_error_from_panoramic_turns_without_a_match_is_corrected_after(hal
     assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
 
 
+def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hall) -> None:
+    """Localised, then a slip: odometry is 0.45 m off along the robot's way while the
+    estimate is believed to a few centimetres. The scans lie badly on the map at the
+    prediction: each widens the search until the match half a metre off is found and taken
+    (three agreeing). Without that the motion prior outweighed every fit that far off and
+    the estimate was never found again (bal-02 under realistic: 1.9 m off at the end)."""
+    start = Pose2D(4.0, 2.0, 0.0)  # facing the east wall, the shelf and the cabinet
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+    slip = 0.45
+    for k in range(1, 41):  # 0.05 m a frame, at 5 Hz
+        true = Pose2D(start.x + 0.05 * k, start.y, 0.0)
+        odometry = Pose2D(true.x - slip, true.y, 0.0)
+        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
+        scan = _to_base(
+            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
+        )
+        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
+                                    localiser.search_settings()))  # fmt: skip
+    estimate = localiser.correction.compose(odometry)
+    assert estimate.distance_to(true) < 0.1, (estimate, true)
+
+
 def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(
     hall,
 ) -> None:

@@ -31,6 +31,15 @@ UNKNOWN_YAW = 30.0  # degrees (std)
 # summed, a real base's jitter at rest would reopen the update gate (AMCL's update_min_d).
 STILL_XY = 0.002
 STILL_YAW = 0.1
+# A scan with enough points that lies this badly on the map at the prediction says the
+# estimate is off (or the view is of what the map lacks): the variance grows by LOST_XY and
+# LOST_YAW (std) per such scan, so the search widens until a match is found. Without it, an
+# estimate drifted 0.5 m along the balcony while believed to 0.1 m was never found again:
+# the motion prior outweighed any fit half a metre off (bal-02 under realistic, 1.9 m off at
+# the end). A wrong match must still fit clearly better and agree three times to be taken.
+LOST_FIT = 0.3
+LOST_XY = 0.05  # m
+LOST_YAW = 1.0  # degrees
 
 
 @dataclass(frozen=True)
@@ -181,16 +190,20 @@ def match_scan(
     )
     full = scan_base
     scan_base = full[:: max(1, len(full) // COARSE_POINTS)]  # the wide search needs fewer
-    _, coarse = scores(xs, ys, yaws, smooth=False)  # its steps are two cells: cells will do
+    raw, coarse = scores(xs, ys, yaws, smooth=False)  # its steps are two cells: cells will do
     best = int(np.argmax(coarse))
-    # Ambiguity: how the near-best candidates spread. Along a featureless corridor they
-    # line up along it: that direction is not observed and must not be corrected.
-    near = coarse >= coarse[best] - settings.ambiguity
-    offsets = np.stack([xs[near] - xs[best], ys[near] - ys[best]], axis=1)
+    # Ambiguity: how the candidates that fit about as well as the best fit spread. Along a
+    # featureless corridor they line up along it: that direction is not observed and must
+    # not be corrected. Judged on the fit alone: weighted by the motion prior, the
+    # candidates between a prediction 0.45 m off and the truth all scored alike, and the
+    # way to the truth read as a corridor, never corrected.
+    peak = int(np.argmax(raw))
+    near = raw >= raw[peak] - settings.ambiguity
+    offsets = np.stack([xs[near] - xs[peak], ys[near] - ys[peak]], axis=1)
     covariance = offsets.T @ offsets / max(1, len(offsets))
     spreads, axes = np.linalg.eigh(covariance)
     spread = float(np.sqrt(max(spreads[1], 0.0)))
-    yaw_spread = float(np.sqrt(np.mean(np.square(yaws[near] - yaws[best]))))
+    yaw_spread = float(np.sqrt(np.mean(np.square(yaws[near] - yaws[peak]))))
     centre = Pose2D(float(xs[best]), float(ys[best]), float(yaws[best]))
     scan_base = full
     for fraction in (0.25, 0.05):  # local refinement, twice
@@ -329,6 +342,16 @@ class DepthScanLocaliser:
         self.last = match
         self._predict(match.odometry)
         if not match.accepted:
+            s = self.settings
+            if (
+                self._applied
+                and match.points >= s.min_points
+                and (match.predicted_quality < LOST_FIT)
+            ):
+                self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + LOST_XY**2)
+                self.variance_yaw = min(
+                    math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
+                )
             return
         s = self.settings
         if self._applied and (
