@@ -652,7 +652,7 @@ def test_a_door_closed_only_by_marks_seen_from_afar_is_gone_to_and_found_open(
     assert not any("close the way" in m for m in rig.messages)
 
 
-def test_marks_seen_from_afar_are_left_out_only_of_the_last_plan_tried(hall) -> None:
+def test_seen_near_leaves_out_marks_seen_only_from_afar_unless_they_lie_near(hall) -> None:
     """A mark keeps the nearest range it was seen from: `seen_near` leaves out those seen
     only from afar unless they lie near the robot; seen again from near, one counts."""
     layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))

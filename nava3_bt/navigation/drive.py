@@ -19,7 +19,7 @@ from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.mapping.grid import FREE
 from nava3_bt.navigation.grid_planner import GridPlanner
-from nava3_bt.navigation.obstacle_layer import ObstacleLayer
+from nava3_bt.navigation.obstacle_layer import Disc, ObstacleLayer
 from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.workers import WorkerCall, WorkerPool
 
@@ -27,7 +27,6 @@ Status = py_trees.common.Status
 Point2 = tuple[float, float]
 # Cell centres (N, 2) an arc must keep clear of, and how much nearer each counts (N,) m.
 Solids = tuple[np.ndarray, np.ndarray]
-Disc = tuple[float, float, float]  # x, y, radius (m)
 STALL_SECONDS = 4.0  # no progress for this long counts as blocked
 WAIT_SECONDS = 3.0  # something on the path that a new plan did not pass: wait, then replan
 # s waited, planning again every second, for people who close every way (one who stopped in
@@ -204,7 +203,10 @@ class PathDrive:
         # Meeting Room A for the whole mission), and the robot goes to look (Nav2's
         # ClearCostmapExceptRegion); near it, the follower stops before it, and the plan
         # from there counts it. Failing that the goal is out of reach. `by_map`: where it
-        # stalled, the marks by the map count too (TIGHT_REACH).
+        # stalled, the marks by the map count too (TIGHT_REACH). A fallback whose grid is
+        # the last one's (nothing seen only from afar) is not planned again: building a
+        # planner on the whole grid is most of a plan's cost.
+        tried: np.ndarray | None = None
         for memory, unseen, standing, seen_near in (
             (None, True, False, None),
             (None, False, False, None),
@@ -215,6 +217,9 @@ class PathDrive:
                 now, within=memory, unseen=unseen, standing=standing, seen_near=seen_near,
                 by_map=by_map,
             )  # fmt: skip
+            if tried is not None and np.array_equal(grid.data, tried):
+                continue
+            tried = grid.data
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
                 return Plan(path)

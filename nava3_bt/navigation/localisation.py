@@ -341,19 +341,15 @@ class DepthScanLocaliser:
         self.matches += 1
         self.last = match
         self._predict(match.odometry)
+        s = self.settings
         if not match.accepted:
-            s = self.settings
-            if (
-                self._applied
-                and match.points >= s.min_points
-                and (match.predicted_quality < LOST_FIT)
-            ):
+            lost = match.points >= s.min_points and match.predicted_quality < LOST_FIT
+            if self._applied and lost:
                 self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + LOST_XY**2)
                 self.variance_yaw = min(
                     math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
                 )
             return
-        s = self.settings
         if self._applied and (
             self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
         ):

@@ -15,6 +15,7 @@ from scipy import ndimage
 from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
+Disc = tuple[float, float, float]  # x, y, radius (m)
 PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own obstacle
 # m: a mark whose top stands this far above the lowest ray passing over it, short of that
 # ray's hit, would have been hit: it is not there (seen from elsewhere through another
@@ -199,8 +200,8 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
-        seen_near: tuple[float, float, float] | None = None,
-        by_map: Sequence[tuple[float, float, float]] = (),
+        seen_near: Disc | None = None,
+        by_map: Sequence[Disc] = (),
     ) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
         already has. `standing`, with `within`: the marks of what stands (seen in
@@ -208,10 +209,9 @@ class ObstacleLayer:
         hold, however long ago they were seen: only what moved there lapses sooner.
         `fleeting=False`: only the marks of what stands (no person walking, nothing seen
         for the first time a moment ago). `seen_near` (x, y, reach): only the marks seen
-        from within `reach` of the camera, or lying within `reach` of (x, y). `by_map`
-        (x, y, reach): within `reach` of (x, y), the marks by the map's obstacles count too
-        (furniture moved into a gap: where the robot stands, they are where the camera saw
-        them)."""
+        from within `reach` of the camera, or lying within `reach` of (x, y). `by_map`:
+        in these discs the marks by the map's obstacles count too (furniture moved into a
+        gap: seen from there, they are where the camera saw them)."""
         if standing and within is None:
             raise ValueError("standing keeps marks beyond `within`: give `within` with it")
         live = self._live(now)
@@ -248,8 +248,8 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
-        seen_near: tuple[float, float, float] | None = None,
-        by_map: Sequence[tuple[float, float, float]] = (),
+        seen_near: Disc | None = None,
+        by_map: Sequence[Disc] = (),
     ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
         grow the marks by the unseen depth (their far sides were not seen); `within`,
