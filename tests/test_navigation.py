@@ -392,6 +392,25 @@ def test_a_person_who_stops_in_the_door_is_waited_for_not_given_up_on(write_worl
     assert rig.sim.base.contacts == 0
 
 
+def test_a_person_standing_in_the_door_since_first_seen_is_waited_for_not_given_up_on(
+    write_world,
+) -> None:
+    """Someone stands in the only door from before the robot first sees it, for 10 s: seen
+    still from the first frame, their marks count as standing within two seconds, as a
+    box's would. The robot waits for them all the same (what closes the way only since a
+    moment ago may walk on) and goes through; it once looked round and gave the goal up,
+    and with it the region behind the door (ws-01, realistic-navigation)."""
+    rooms = load_world_file(write_world(TWO_ROOMS))
+    person = Person(x=5.0, y=2.0, radius=0.225, height=1.7, speed=0.6, path=[])
+    person.pause_left = 10.0
+    crowd = _scripted_crowd(rooms, person, legs=[[(7.0, 3.4)]])
+    rig = Rig(rooms, start=Pose2D(2.5, 2.0, 0.0), crowd=crowd)
+    status = rig.go((8.5, 1.0), 60.0)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert "someone in the way, waiting" in rig.messages
+    assert rig.sim.base.contacts == 0
+
+
 def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(hall) -> None:
     """Near the robot the camera does not see the floor, but its rays pass over everything
     standing taller than its lowest ray: a mark that tall which no ray hits (a box's image
@@ -412,6 +431,31 @@ def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(ha
     live = layer._live(2.0)
     assert not live[cells["tall"]]  # 0.9 m ahead, 0.9 m tall: the rays would have hit it
     assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
+
+
+def test_a_tall_mark_behind_a_box_is_cleared_by_the_rays_seen_over_the_box(hall) -> None:
+    """The free space of a bearing ends at its nearest hit (a box), but its rays passing
+    over the box go on: a mark behind the box standing taller than the lowest of them (a
+    person gone from behind a chair) is cleared, a low one there is kept (hidden by the
+    box), and so is one beyond where that ray came down."""
+    truth, _ = _with_box(hall, 2.6, 2.0)  # 0.6 m tall, faces at x 2.35 and 2.85
+    start = Pose2D(1.0, 2.0, 0.0)
+    sim = Simulator(truth, start=start, robot=RobotSpec(radius=0.3))
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    points = depth_points(sim.camera.capture_depth(4), start, band=layer.settings.band)
+    over = np.isfinite(points.over_slopes)
+    assert over.any()
+    marks, cells = layer.marks, {}
+    for name, (x, y, top) in {
+        "tall": (3.0, 2.0, 1.0), "low": (3.0, 2.1, 0.15), "beyond": (8.0, 2.0, 0.3),
+    }.items():  # fmt: skip
+        cell = layer.frame.cell_of(x, y)
+        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 1.0, 20, top
+        cells[name] = cell
+    layer.update(points, now=2.0)
+    live = layer._live(2.0)
+    assert not live[cells["tall"]]
+    assert live[cells["low"]] and live[cells["beyond"]]
 
 
 def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> None:
@@ -666,6 +710,26 @@ def test_seen_near_leaves_out_marks_seen_only_from_afar_unless_they_lie_near(hal
     assert doubted[near]  # 1 m from the robot: it would see it again before reaching it
     marks.seen_from[far] = 1.5
     assert layer.marked(1.0, seen_near=(1.0, 2.0, 2.5))[far]
+
+
+def test_seen_near_doubts_marks_not_seen_again_lately_unless_they_lie_beside_the_robot(
+    hall,
+) -> None:
+    """With `seen_within`, marks seen from near but not seen again for that long are left
+    out too (a person who stood in a door, whose marks the camera cannot reach from where
+    the robot is), unless they lie beside the robot, where a low box cannot be seen again."""
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    marks = layer.marks
+    away, beside = layer.frame.cell_of(4.0, 2.0), layer.frame.cell_of(1.8, 2.0)
+    for cell in (away, beside):
+        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 0.0, 20, 1.0
+        marks.seen_from[cell] = 1.0
+    near = (1.0, 2.0, 2.5)
+    assert layer.marked(70.0, 100.0, standing=True, seen_near=near)[away]
+    doubted = layer.marked(70.0, 100.0, standing=True, seen_near=near, seen_within=60.0)
+    assert not doubted[away] and doubted[beside]
+    marks.seen_at[away] = 30.0  # seen again 40 s ago
+    assert layer.marked(70.0, 100.0, standing=True, seen_near=near, seen_within=60.0)[away]
 
 
 def test_marks_by_the_map_count_in_plans_from_where_the_robot_stalled(write_world) -> None:

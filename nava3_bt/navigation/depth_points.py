@@ -26,6 +26,11 @@ class DepthPoints:
     # falling from the camera: at planar distance s, heights >= camera_height + s * slope.
     camera_height: float
     low_slopes: np.ndarray  # (M,) per bearing, the slope of its lowest ray (< 0: downwards)
+    # Beyond a bearing's nearest hit, its lowest ray that passed over it: where that ray's
+    # return lies (M, 2; nan: none) and its slope (M,). Everything between stood lower than
+    # that ray, or it would have been hit (what stands behind a chair, seen over it).
+    over_ends: np.ndarray
+    over_slopes: np.ndarray
 
 
 # m, and m per m of range: how far behind a column's nearest hit its other hits still lie
@@ -118,6 +123,19 @@ def depth_points(
     nearest_floor = np.where(floor, planar, np.inf).min(axis=0)
     free_starts = np.where(np.isfinite(nearest_floor), nearest_floor, np.inf)[has_hit | has_floor]
     camera_height = float(transform[2, 3])
+    # The lowest ray of each column that returned from outside the band (the floor, or
+    # above the robot) behind the nearest hit's surface: it passed over everything before
+    # (rows grow downwards: the largest row index). Not a return inside the band: that may
+    # lie on the hit thing itself (a box's top, seen from above).
+    behind = (
+        seen & ~hit & (planar > (first + np.maximum(SURFACE_DEPTH, SURFACE_DEPTH_PER_M * first)))
+    )
+    row_index = np.where(behind, rows, -1).max(axis=0)
+    has_over = has_hit & (row_index >= 0)
+    over_point = world[np.maximum(row_index, 0), columns]
+    over_range = np.maximum(planar[np.maximum(row_index, 0), columns], 1e-6)
+    over_ends = np.where(has_over[:, None], over_point[:, :2], np.nan)
+    over_slopes = np.where(has_over, (over_point[:, 2] - camera_height) / over_range, np.nan)
     # The image's bottom row holds each column's lowest ray (its direction does not depend
     # on the depth read there).
     bottom = world[-1, :, 2] - camera_height
@@ -131,4 +149,6 @@ def depth_points(
         obstacle_heights=height[hit],
         camera_height=camera_height,
         low_slopes=slopes[has_hit | has_floor],
+        over_ends=over_ends[has_hit | has_floor],
+        over_slopes=over_slopes[has_hit | has_floor],
     )

@@ -48,6 +48,11 @@ RECENT_SECONDS = 1.5  # s: besides what stands, the marks a fallback plan still 
 # m: the last fallback plan avoids only the marks seen from this near, or lying this near:
 # the range within which a 2 degree yaw error places a mark less than 0.1 m off.
 SEEN_NEAR = 2.5
+# s: and only those of them seen again this lately, or lying near: the marks of a person who
+# stood in a door count as standing for minutes out of view, and the region behind the door
+# was closed from everywhere else until they lapsed (ws-01, realistic-navigation). What still
+# stands there is seen again when the robot comes to look, and closes the way from there.
+OUT_OF_VIEW_DOUBT = 60.0
 # The camera sees only ahead: before the footprint enters space no ray has passed over for
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
@@ -198,11 +203,12 @@ class PathDrive:
         # leaves a trail of marks until they decay or a ray passes over them). Never
         # around less: a path through a box out of view leads the robot up to it to wait
         # there and plan the same path again. Failing that, around those of them seen from
-        # near (or lying near): what was seen only from afar may be a wall's edge placed
+        # near and seen again lately (or lying near): what was seen only from afar may be a wall's edge placed
         # through the pose error (a door 4 m down a corridor, whose jamb's image closed
         # Meeting Room A for the whole mission), and the robot goes to look (Nav2's
         # ClearCostmapExceptRegion); near it, the follower stops before it, and the plan
-        # from there counts it. Failing that the goal is out of reach. `by_map`: where it
+        # from there counts it; what was last seen a minute ago may have walked off
+        # (OUT_OF_VIEW_DOUBT). Failing that the goal is out of reach. `by_map`: where it
         # stalled, the marks by the map count too (TIGHT_REACH). A fallback whose grid is
         # the last one's (nothing seen only from afar) is not planned again: building a
         # planner on the whole grid is most of a plan's cost.
@@ -215,7 +221,7 @@ class PathDrive:
         ):
             grid = self.layer.fused(
                 now, within=memory, unseen=unseen, standing=standing, seen_near=seen_near,
-                by_map=by_map,
+                seen_within=OUT_OF_VIEW_DOUBT, by_map=by_map,
             )  # fmt: skip
             if tried is not None and np.array_equal(grid.data, tried):
                 continue
@@ -225,7 +231,14 @@ class PathDrive:
                 return Plan(path)
         if not self.planner.plan(start, goal):
             return Plan(None)
-        settled = self.layer.fused(now, unseen=False, fleeting=False, by_map=by_map)
+        # What closes the way only since a moment ago may be a person who stopped there:
+        # seen still from the first frame, they stand as a box does, and the region behind
+        # them was given up within a second (ws-01, realistic-navigation). Wait for it.
+        # And as the last plan tried, not what was seen from afar or not seen lately.
+        settled = self.layer.fused(
+            now, unseen=False, fleeting=False, stood_for=MOVER_WAIT_SECONDS,
+            seen_near=(*start, SEEN_NEAR), seen_within=OUT_OF_VIEW_DOUBT, by_map=by_map,
+        )  # fmt: skip
         movers = bool(GridPlanner(settled, self.planner.settings).plan(start, goal))
         return Plan(None, closed_by_marks=True, closed_by_movers=movers)
 

@@ -21,6 +21,10 @@ PRIOR_MARGIN = 0.2  # m around mapped obstacles where a mark is the map's own ob
 # ray's hit, would have been hit: it is not there (seen from elsewhere through another
 # pose error, or gone).
 SEEN_THROUGH = 0.05
+# m round the robot within which a mark is never doubted for being old: a low box there is
+# below the camera's lowest ray (a camera 1 m up, 10 degrees down, sees 0.3 m high from
+# 1.1 m on) and cannot be seen again from where the robot stands.
+BESIDE = 1.2
 
 
 @dataclass(frozen=True)
@@ -38,6 +42,10 @@ class LayerMarks:
     # free (m; inf: never): a mark seen only from afar may be a wall's edge placed through
     # the yaw error times the range (and stereo's depth error grows with the range squared).
     seen_from: np.ndarray
+    # When what is seen there now was first seen (since the mark last lapsed or was seen
+    # free; -inf: never): a person who stopped in a door a moment ago stands as still as a
+    # box, and only time tells them apart.
+    first_seen: np.ndarray
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
@@ -45,12 +53,13 @@ class LayerMarks:
         return cls(
             never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
             np.full(shape, -np.inf, dtype=np.float32), np.full(shape, np.inf, dtype=np.float32),
+            never.copy(),
         )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
             self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
-            self.top.copy(), self.seen_from.copy(),
+            self.top.copy(), self.seen_from.copy(), self.first_seen.copy(),
         )  # fmt: skip
 
 
@@ -133,6 +142,7 @@ class ObstacleLayer:
             rows, cols = rows[floor_seen], cols[floor_seen]
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
+            self._clear_seen_over(marks, points, lengths, steps)
         if points.obstacles.size:
             ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
             near = ranges <= half
@@ -155,6 +165,7 @@ class ObstacleLayer:
             marks.seen_from[rows, cols] = np.minimum(
                 np.where(lapsed, np.inf, marks.seen_from[rows, cols]), nearest
             )
+            marks.first_seen[rows, cols] = np.where(lapsed, now, marks.first_seen[rows, cols])
             seen_at[rows, cols] = now
             moved = (now - free_at[rows, cols]) <= self.settings.moved_in
             # A mark that lapsed counts its frames afresh, as its height (many passers-by
@@ -164,12 +175,41 @@ class ObstacleLayer:
             )
         return marks
 
+    def _clear_seen_over(
+        self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
+    ) -> None:
+        """Behind each bearing's nearest hit, clear the marks that stand taller than the
+        lowest ray passing over it, short of that ray's return: the ray would have hit them
+        (a person who stood in a door behind a chair, gone since; the free space of a
+        virtual scan ends at the chair, and their marks closed the door for minutes)."""
+        over = np.isfinite(points.over_slopes)
+        if not over.any():
+            return
+        f = self.frame
+        ox, oy = points.origin
+        ends = points.over_ends[over]
+        reach = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
+        fractions = steps[None, :] / np.maximum(reach[:, None], 1e-6)
+        # From two cells past the nearest hit (its own surface), to two short of the return.
+        between = (steps[None, :] > lengths[over][:, None] + 2 * f.resolution) & (
+            steps[None, :] < reach[:, None] - 2 * f.resolution
+        )
+        if not between.any():
+            return
+        xs = ox + (ends[:, 0:1] - ox) * fractions
+        ys = oy + (ends[:, 1:2] - oy) * fractions
+        heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
+        rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
+        passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
+        self._clear(marks, rows[passed_under], cols[passed_under])
+
     @staticmethod
     def _clear(marks: LayerMarks, rows: np.ndarray, cols: np.ndarray) -> None:
         marks.seen_at[rows, cols] = -np.inf
         marks.frames[rows, cols] = 0
         marks.top[rows, cols] = -np.inf
         marks.seen_from[rows, cols] = np.inf
+        marks.first_seen[rows, cols] = -np.inf
 
     def _cells_in_grid(
         self, xs: np.ndarray, ys: np.ndarray
@@ -200,7 +240,9 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
+        stood_for: float = 0.0,
         seen_near: Disc | None = None,
+        seen_within: float = math.inf,
         by_map: Sequence[Disc] = (),
     ) -> np.ndarray:
         """Cells seen occupied within the decay time (or `within` s), away from what the map
@@ -208,9 +250,12 @@ class ObstacleLayer:
         `static_frames` frames, never on floor seen free just before) are kept while they
         hold, however long ago they were seen: only what moved there lapses sooner.
         `fleeting=False`: only the marks of what stands (no person walking, nothing seen
-        for the first time a moment ago). `seen_near` (x, y, reach): only the marks seen
-        from within `reach` of the camera, or lying within `reach` of (x, y). `by_map`:
-        in these discs the marks by the map's obstacles count too (furniture moved into a
+        for the first time a moment ago); with `stood_for`, only those first seen at least
+        that many seconds ago (a person who stopped a moment ago stands too). `seen_near`
+        (x, y, reach): only the marks seen from within `reach` of the camera or lying
+        within `reach` of (x, y), and with `seen_within`, of those only the ones seen again
+        in the last `seen_within` s, but for those within BESIDE of (x, y). `by_map`: in
+        these discs the marks by the map's obstacles count too (furniture moved into a
         gap: seen from there, they are where the camera saw them)."""
         if standing and within is None:
             raise ValueError("standing keeps marks beyond `within`: give `within` with it")
@@ -222,9 +267,12 @@ class ObstacleLayer:
                 recent |= stands
             live &= recent
         if not fleeting:
-            live &= stands
+            live &= stands & ((now - self.marks.first_seen) >= stood_for)
         if seen_near is not None:
-            live &= (self.marks.seen_from <= seen_near[2]) | self._disc(*seen_near)
+            x, y, reach = seen_near
+            lately = (now - self.marks.seen_at) <= seen_within
+            trusted = ((self.marks.seen_from <= reach) | self._disc(x, y, reach)) & lately
+            live &= trusted | self._disc(x, y, min(reach, BESIDE))
         away = ~self.near_prior
         for disc in by_map:
             away |= self._disc(*disc)
@@ -248,17 +296,21 @@ class ObstacleLayer:
         *,
         standing: bool = False,
         fleeting: bool = True,
+        stood_for: float = 0.0,
         seen_near: Disc | None = None,
+        seen_within: float = math.inf,
         by_map: Sequence[Disc] = (),
     ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
         grow the marks by the unseen depth (their far sides were not seen); `within`,
-        `standing`, `fleeting`, `seen_near` and `by_map` as in `marked`."""
+        `standing`, `fleeting`, `stood_for`, `seen_near`, `seen_within` and `by_map`
+        as in `marked`."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
         marked = self.marked(
-            now, within, standing=standing, fleeting=fleeting, seen_near=seen_near, by_map=by_map
-        )
+            now, within, standing=standing, fleeting=fleeting, stood_for=stood_for,
+            seen_near=seen_near, seen_within=seen_within, by_map=by_map,
+        )  # fmt: skip
         if grow > 0 and marked.any():
             marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
