@@ -696,15 +696,23 @@ def test_a_door_closed_only_by_marks_seen_from_afar_is_gone_to_and_found_open(
     assert not any("close the way" in m for m in rig.messages)
 
 
+def _standing_marks(layer: ObstacleLayer, points, *, seen_from: float) -> list:
+    """Mark the cells of `points` as something 1 m tall seen at t = 0 in 20 frames from
+    `seen_from` m; their cells."""
+    cells = [layer.frame.cell_of(x, y) for x, y in points]
+    for cell in cells:
+        marks = layer.marks
+        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 0.0, 20, 1.0
+        marks.seen_from[cell] = seen_from
+    return cells
+
+
 def test_seen_near_leaves_out_marks_seen_only_from_afar_unless_they_lie_near(hall) -> None:
     """A mark keeps the nearest range it was seen from: `seen_near` leaves out those seen
     only from afar unless they lie near the robot; seen again from near, one counts."""
     layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
     marks = layer.marks
-    far, near = layer.frame.cell_of(8.0, 2.0), layer.frame.cell_of(2.0, 2.0)
-    for cell in (far, near):
-        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 0.0, 20, 1.0
-        marks.seen_from[cell] = 6.0
+    far, near = _standing_marks(layer, [(8.0, 2.0), (2.0, 2.0)], seen_from=6.0)
     doubted = layer.marked(1.0, seen_near=(1.0, 2.0, 2.5))
     assert layer.marked(1.0)[far] and not doubted[far]
     assert doubted[near]  # 1 m from the robot: it would see it again before reaching it
@@ -720,10 +728,7 @@ def test_seen_near_doubts_marks_not_seen_again_lately_unless_they_lie_beside_the
     the robot is), unless they lie beside the robot, where a low box cannot be seen again."""
     layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
     marks = layer.marks
-    away, beside = layer.frame.cell_of(4.0, 2.0), layer.frame.cell_of(1.8, 2.0)
-    for cell in (away, beside):
-        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 0.0, 20, 1.0
-        marks.seen_from[cell] = 1.0
+    away, beside = _standing_marks(layer, [(4.0, 2.0), (1.8, 2.0)], seen_from=1.0)
     near = (1.0, 2.0, 2.5)
     assert layer.marked(70.0, 100.0, standing=True, seen_near=near)[away]
     doubted = layer.marked(70.0, 100.0, standing=True, seen_near=near, seen_within=60.0)
