@@ -203,12 +203,12 @@ class PathDrive:
         # leaves a trail of marks until they decay or a ray passes over them). Never
         # around less: a path through a box out of view leads the robot up to it to wait
         # there and plan the same path again. Failing that, around those of them seen from
-        # near and seen again lately (or lying near): what was seen only from afar may be a wall's edge placed
-        # through the pose error (a door 4 m down a corridor, whose jamb's image closed
-        # Meeting Room A for the whole mission), and the robot goes to look (Nav2's
-        # ClearCostmapExceptRegion); near it, the follower stops before it, and the plan
-        # from there counts it; what was last seen a minute ago may have walked off
-        # (OUT_OF_VIEW_DOUBT). Failing that the goal is out of reach. `by_map`: where it
+        # near and seen again lately (or lying near): what was seen only from afar may be
+        # a wall's edge placed through the pose error (a door 4 m down a corridor, whose
+        # jamb's image closed Meeting Room A for the whole mission), what was last seen a
+        # minute ago may have walked off (OUT_OF_VIEW_DOUBT), and the robot goes to look
+        # (Nav2's ClearCostmapExceptRegion); near it, the follower stops before it, and the
+        # plan from there counts it. Failing that the goal is out of reach. `by_map`: where it
         # stalled, the marks by the map count too (TIGHT_REACH). A fallback whose grid is
         # the last one's (nothing seen only from afar) is not planned again: building a
         # planner on the whole grid is most of a plan's cost.
