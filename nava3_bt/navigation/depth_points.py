@@ -132,8 +132,9 @@ def depth_points(
     )
     row_index = np.where(behind, rows, -1).max(axis=0)
     has_over = has_hit & (row_index >= 0)
-    over_point = world[np.maximum(row_index, 0), columns]
-    over_range = np.maximum(planar[np.maximum(row_index, 0), columns], 1e-6)
+    over_row = np.maximum(row_index, 0)  # any row where there is none (masked below)
+    over_point = world[over_row, columns]
+    over_range = np.maximum(planar[over_row, columns], 1e-6)
     over_ends = np.where(has_over[:, None], over_point[:, :2], np.nan)
     over_slopes = np.where(has_over, (over_point[:, 2] - camera_height) / over_range, np.nan)
     # The image's bottom row holds each column's lowest ray (its direction does not depend

@@ -117,17 +117,13 @@ class ObstacleLayer:
         half = self.settings.size / 2.0
         ox, oy = points.origin
         if points.free_ends.size:
-            ends = points.free_ends
-            lengths = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
             steps = np.arange(0.0, half, f.resolution)
+            lengths, xs, ys = self._along_rays(points.origin, points.free_ends, steps)
             # Sample each ray up to two cells short of its end: the end may be the obstacle,
             # and a pose estimate a few centimetres off from frame to frame would otherwise
             # clear an obstacle's edge cells every other frame (it would look as if moving).
-            fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
             looked = steps[None, :] < (lengths[:, None] - 2 * f.resolution)
             inside = looked & (steps[None, :] >= points.free_starts[:, None])
-            xs = ox + (ends[:, 0:1] - ox) * fractions
-            ys = oy + (ends[:, 1:2] - oy) * fractions
             rows, cols, ok = self._cells_in_grid(xs[looked], ys[looked])
             marks.looked_at[rows, cols] = now
             floor_seen = inside[looked][ok]
@@ -185,23 +181,27 @@ class ObstacleLayer:
         over = np.isfinite(points.over_slopes)
         if not over.any():
             return
-        f = self.frame
-        ox, oy = points.origin
-        ends = points.over_ends[over]
-        reach = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
-        fractions = steps[None, :] / np.maximum(reach[:, None], 1e-6)
+        cell = self.frame.resolution
+        reach, xs, ys = self._along_rays(points.origin, points.over_ends[over], steps)
         # From two cells past the nearest hit (its own surface), to two short of the return.
-        between = (steps[None, :] > lengths[over][:, None] + 2 * f.resolution) & (
-            steps[None, :] < reach[:, None] - 2 * f.resolution
+        between = (steps[None, :] > lengths[over][:, None] + 2 * cell) & (
+            steps[None, :] < reach[:, None] - 2 * cell
         )
-        if not between.any():
-            return
-        xs = ox + (ends[:, 0:1] - ox) * fractions
-        ys = oy + (ends[:, 1:2] - oy) * fractions
         heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
         rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
         passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
         self._clear(marks, rows[passed_under], cols[passed_under])
+
+    @staticmethod
+    def _along_rays(
+        origin: tuple[float, float], ends: np.ndarray, steps: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The planar length of each ray from `origin` to `ends` (N, 2), and the x and y
+        (N, len(steps)) of the points `steps` m along each."""
+        ox, oy = origin
+        lengths = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
+        fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
+        return lengths, ox + (ends[:, 0:1] - ox) * fractions, oy + (ends[:, 1:2] - oy) * fractions
 
     @staticmethod
     def _clear(marks: LayerMarks, rows: np.ndarray, cols: np.ndarray) -> None:
@@ -259,6 +259,8 @@ class ObstacleLayer:
         gap: seen from there, they are where the camera saw them)."""
         if standing and within is None:
             raise ValueError("standing keeps marks beyond `within`: give `within` with it")
+        if stood_for and fleeting:
+            raise ValueError("stood_for picks among what stands: give fleeting=False with it")
         live = self._live(now)
         stands = self.marks.frames >= self.settings.static_frames
         if within is not None:
@@ -270,9 +272,11 @@ class ObstacleLayer:
             live &= stands & ((now - self.marks.first_seen) >= stood_for)
         if seen_near is not None:
             x, y, reach = seen_near
-            lately = (now - self.marks.seen_at) <= seen_within
-            trusted = ((self.marks.seen_from <= reach) | self._disc(x, y, reach)) & lately
-            live &= trusted | self._disc(x, y, min(reach, BESIDE))
+            trusted = (self.marks.seen_from <= reach) | self._disc(x, y, reach)
+            if math.isfinite(seen_within):
+                trusted &= (now - self.marks.seen_at) <= seen_within
+                trusted |= self._disc(x, y, min(reach, BESIDE))
+            live &= trusted
         away = ~self.near_prior
         for disc in by_map:
             away |= self._disc(*disc)
