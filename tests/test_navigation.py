@@ -29,6 +29,7 @@ from nava3_bt.navigation.drive import PathDrive
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.navigation.live_sensing import LiveSensing, _to_base
 from nava3_bt.navigation.localisation import (
+    LOST_FIT,
     DepthScanLocaliser,
     DistanceField,
     LocalisedBase,
@@ -869,6 +870,36 @@ def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hal
                                     localiser.search_settings()))  # fmt: skip
     estimate = localiser.correction.compose(odometry)
     assert estimate.distance_to(true) < 0.1, (estimate, true)
+
+
+def test_an_estimate_further_off_than_it_believes_is_corrected_where_the_scan_fits_better(
+    hall,
+) -> None:
+    """Localised, then odometry 0.25 m off along the way while the estimate believes a few
+    centimetres: the scans still lie fairly on the map at the prediction (the walls along
+    the way fit anywhere along it), so nothing says lost, and the narrow motion prior kept
+    every match at the prediction although the scan alone fitted clearly better 0.25 m on.
+    mra-06 under realistic-navigation: 0.7 m off along a corridor at a 4 % scale error,
+    believed to 3 cm; the marks of the door it came to closed the room."""
+    start = Pose2D(1.0, 1.2, math.radians(20))
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+    slip = 0.25
+    ahead = (math.cos(start.yaw), math.sin(start.yaw))
+    lost = 0
+    for k in range(1, 41):  # 0.03 m a frame
+        true = Pose2D(start.x + 0.03 * k * ahead[0], start.y + 0.03 * k * ahead[1], start.yaw)
+        odometry = Pose2D(true.x - slip * ahead[0], true.y - slip * ahead[1], start.yaw)
+        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
+        scan = _to_base(
+            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
+        )
+        match = match_scan(localiser.field, scan, odometry, localiser.correction,
+                           localiser.search_settings())  # fmt: skip
+        lost += match.predicted_quality < LOST_FIT
+        localiser.accept(match)
+    assert lost <= 2  # the prediction fits fairly: a lost estimate's widening is not it
+    assert localiser.correction.compose(odometry).distance_to(true) < 0.1
 
 
 def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(

@@ -40,6 +40,10 @@ STILL_YAW = 0.1
 LOST_FIT = 0.3
 LOST_XY = 0.05  # m
 LOST_YAW = 1.0  # degrees
+# A match the motion prior placed (see DepthScanLocaliser._prior_chose): the scan alone fits
+# this much better (share of points) at a pose at least this far from the one taken.
+PEAK_GAIN = 0.1
+PEAK_OFFSET = 0.15  # m: one and a half of the wide search's steps
 
 
 @dataclass(frozen=True)
@@ -97,6 +101,13 @@ class Match:
     # How well the scan lies on the map at the prediction: a large correction must fit
     # clearly better than the estimate it replaces (repeated structure fits as well).
     predicted_quality: float = 0.0
+    # Where the scan alone fits best (the wide search without the motion prior): how far
+    # that lies from the pose taken, and how much better it fits than the prediction. Far
+    # and clearly better, the prior chose the pose, not the scan.
+    peak_offset: float = 0.0  # m
+    peak_gain: float = 0.0
+    peak_correction: Pose2D | None = None  # map <- odom that puts the scan there
+    along_unobserved: bool = False  # a corridor: the prediction kept along it
 
     @property
     def pose(self) -> Pose2D:
@@ -220,7 +231,8 @@ def match_scan(
         quality = float(fit[k])  # how well the scan lies on the map, prior aside
     pose = centre
     narrow = float(np.sqrt(max(spreads[0], 0.0)))
-    if spread > settings.max_spread and narrow <= settings.max_spread:
+    along_unobserved = spread > settings.max_spread and narrow <= settings.max_spread
+    if along_unobserved:
         # Observed across the corridor only: keep the prediction along it.
         along = axes[:, 1]
         shift = (pose.x - predicted.x) * along[0] + (pose.y - predicted.y) * along[1]
@@ -234,7 +246,23 @@ def match_scan(
     at_prediction = float(
         scores(np.array([predicted.x]), np.array([predicted.y]), np.array([predicted.yaw]))[0][0]
     )
-    return Match(found, quality, spread, accepted, points, jump, odom_pose, at_prediction)
+    here = int(
+        np.argmin(np.hypot(xs - predicted.x, ys - predicted.y) + np.abs(yaws - predicted.yaw))
+    )
+    return Match(
+        found, quality, spread, accepted, points, jump, odom_pose, at_prediction,
+        peak_offset=math.hypot(float(xs[peak]) - pose.x, float(ys[peak]) - pose.y),
+        peak_gain=float(raw[peak] - raw[here]),
+        peak_correction=Pose2D(float(xs[peak]), float(ys[peak]), float(yaws[peak])).compose(
+            _inverse(odom_pose)
+        ),
+        along_unobserved=along_unobserved,
+    )  # fmt: skip
+
+
+def _agree(a: Pose2D, b: Pose2D) -> bool:
+    """Two poses one correction apart or less than matching's own error."""
+    return a.distance_to(b) < 0.15 and abs(wrap_angle(a.yaw - b.yaw)) < math.radians(3)
 
 
 def _inverse(pose: Pose2D) -> Pose2D:
@@ -282,6 +310,8 @@ class DepthScanLocaliser:
         self.last: Match | None = None
         self._pending: Pose2D | None = None  # a large correction waiting for agreement
         self._agreeing = 0
+        self._peak_pending: Pose2D | None = None  # a better fit the prior kept out (ditto)
+        self._peak_agreeing = 0
         self._applied = False  # whether any match has been applied
         # Odometry travel since the last applied match, summed match to match (at 5 Hz no
         # step wraps): the net change since then reads two whole panoramic turns as none.
@@ -332,6 +362,44 @@ class DepthScanLocaliser:
             self.variance_yaw + math.radians(s.drift_yaw) ** 2 * turned,
         )
 
+    def _prior_chose(self, match: Match) -> bool:
+        """Whether the motion prior, not the scan, placed this match: the scan alone fits
+        clearly better (`PEAK_GAIN`) at a pose further off than the estimate's own spread
+        allows, and that pose is no corridor's ambiguity."""
+        r_xy, _ = self._match_variances
+        return (
+            not match.along_unobserved
+            and match.spread <= self.settings.max_spread
+            and match.peak_gain >= PEAK_GAIN
+            and match.peak_offset >= max(PEAK_OFFSET, 2.0 * math.sqrt(self.variance_xy + r_xy))
+        )
+
+    def _widened(self, match: Match) -> bool:
+        """Widen the search where the scan alone fits clearly better elsewhere: the
+        estimate is further off than it believes. Odometry's scale error grows with the
+        distance, not its root: 4 % put it 0.7 m off along a 15 m corridor while it believed
+        3 cm, and the narrow motion prior kept every match at the prediction (mra-06,
+        realistic-navigation). Only once three such fits agree: one view of moved chairs
+        close by, turning with the heading 4 degrees off, fitted better 0.3 m off, and
+        widened at once, the next matches took it (mra-07). A large correction found so
+        still needs a clearly better fit and three agreeing matches."""
+        if not self._prior_chose(match):
+            self._peak_pending, self._peak_agreeing = None, 0
+            return False
+        there = match.peak_correction.compose(match.odometry)
+        agrees = self._peak_pending is not None and _agree(
+            self._peak_pending.compose(match.odometry), there
+        )
+        self._peak_agreeing = self._peak_agreeing + 1 if agrees else 1
+        self._peak_pending = match.peak_correction
+        if self._peak_agreeing < self.settings.snap_agreement:
+            return False  # applied as usual meanwhile
+        # Twice the offset: as wide as the offset itself, the prior still outweighed it.
+        wide = (2.0 * match.peak_offset) ** 2
+        self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
+        self._peak_pending, self._peak_agreeing = None, 0
+        return True
+
     def _measured(self) -> None:
         """A correction taken whole: the estimate is now as good as one match."""
         self.variance_xy, self.variance_yaw = self._match_variances
@@ -342,6 +410,8 @@ class DepthScanLocaliser:
         self.last = match
         self._predict(match.odometry)
         s = self.settings
+        if match.accepted and self._applied and self._widened(match):
+            return
         if not match.accepted:
             lost = match.points >= s.min_points and match.predicted_quality < LOST_FIT
             if self._applied and lost:
@@ -379,9 +449,8 @@ class DepthScanLocaliser:
             # several matches agree on it; one wrong match must not throw the robot. They
             # agree on the correction (map <- odom), which stays put while the robot moves.
             here = match.correction.compose(match.odometry)
-            agrees = self._pending is not None and (
-                (there := self._pending.compose(match.odometry)).distance_to(here) < 0.15
-                and abs(wrap_angle(there.yaw - here.yaw)) < math.radians(3)
+            agrees = self._pending is not None and _agree(
+                self._pending.compose(match.odometry), here
             )
             self._agreeing = self._agreeing + 1 if agrees else 1
             self._pending = match.correction
@@ -397,12 +466,16 @@ class DepthScanLocaliser:
         r_xy, r_yaw = self._match_variances
         w = self.variance_xy / (self.variance_xy + r_xy)
         w_yaw = self.variance_yaw / (self.variance_yaw + r_yaw)
-        self.variance_xy *= 1.0 - w
+        if not match.along_unobserved:  # a corridor says nothing of the way along it
+            self.variance_xy *= 1.0 - w
         self.variance_yaw *= 1.0 - w_yaw
         dx, dy = w * (there.x - here.x), w * (there.y - here.y)
         step = math.hypot(dx, dy)
         if step > s.max_step_xy:
             dx, dy = dx * s.max_step_xy / step, dy * s.max_step_xy / step
+            # Moved only part of the way the match says: the rest is still uncertain, and the
+            # next search must not be narrowed past it.
+            self.variance_xy = max(self.variance_xy, (step - s.max_step_xy) ** 2)
         cap = math.radians(s.max_step_yaw)
         turn = max(-cap, min(cap, w_yaw * wrap_angle(there.yaw - here.yaw)))
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
