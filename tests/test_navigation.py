@@ -34,6 +34,7 @@ from nava3_bt.navigation.localisation import (
     DistanceField,
     LocalisedBase,
     OdometryLocaliser,
+    _inverse,
     match_scan,
 )
 from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
@@ -900,6 +901,36 @@ def test_an_estimate_further_off_than_it_believes_is_corrected_where_the_scan_fi
         localiser.accept(match)
     assert lost <= 2  # the prediction fits fairly: a lost estimate's widening is not it
     assert localiser.correction.compose(odometry).distance_to(true) < 0.1
+
+
+def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(hall) -> None:
+    """Two rules of the variance: a corridor match observes nothing along the corridor, so
+    it does not shrink the position's variance; a correction capped at 5 cm per update
+    leaves what it did not apply in the variance, so the next search is not narrowed past
+    it."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    localiser, first = _matched(hall, true, true)
+    assert first.accepted
+    localiser.variance_xy = 0.2**2  # uncertain: the gain takes a match nearly whole
+    moved = Pose2D(true.x - 0.15, true.y, true.yaw)  # past the update gate
+    off = Pose2D(moved.x + 0.2, moved.y, moved.yaw)  # a match 0.2 m off (not a large one)
+    match = dataclasses.replace(
+        first, correction=off.compose(_inverse(moved)), odometry=moved, jump=(0.2, 0.0),
+        peak_gain=0.0, along_unobserved=True,
+    )  # fmt: skip
+    before = localiser.variance_xy
+    localiser.accept(match)
+    assert localiser.variance_xy >= before  # the corridor match shrank nothing
+    localiser.variance_xy = 0.2**2
+    again = Pose2D(moved.x - 0.15, moved.y, moved.yaw)
+    off = Pose2D(again.x + 0.2, again.y, again.yaw)
+    capped = dataclasses.replace(
+        match, correction=off.compose(_inverse(again)), odometry=again, along_unobserved=False
+    )
+    held = localiser.correction.compose(again)
+    localiser.accept(capped)
+    assert localiser.correction.compose(again).distance_to(held) <= 0.05 + 1e-6  # capped
+    assert math.sqrt(localiser.variance_xy) > 0.1  # the rest, about 0.14 m, still uncertain
 
 
 def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(

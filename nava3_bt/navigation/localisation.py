@@ -365,11 +365,10 @@ class DepthScanLocaliser:
     def _prior_chose(self, match: Match) -> bool:
         """Whether the motion prior, not the scan, placed this match: the scan alone fits
         clearly better (`PEAK_GAIN`) at a pose further off than the estimate's own spread
-        allows, and that pose is no corridor's ambiguity."""
+        allows, and that pose is no corridor's ambiguity (near-best poses not spread)."""
         r_xy, _ = self._match_variances
         return (
-            not match.along_unobserved
-            and match.spread <= self.settings.max_spread
+            match.spread <= self.settings.max_spread
             and match.peak_gain >= PEAK_GAIN
             and match.peak_offset >= max(PEAK_OFFSET, 2.0 * math.sqrt(self.variance_xy + r_xy))
         )
