@@ -163,12 +163,12 @@ class Rig:
         return status
 
 
-def _with_box(world, x: float, y: float, side: float = 0.5):
+def _with_box(world, x: float, y: float, side: float = 0.5, height: float = 0.6):
     box = Solid(
         id="unmapped/box1",
         category="cardboard box",
         kind="furniture",
-        box=Box(x, y, 0.0, 0.0, (side, side, 0.6)),
+        box=Box(x, y, 0.0, 0.0, (side, side, height)),
         color=(0.62, 0.46, 0.30),
     )
     return dataclasses.replace(world, solids=(*world.solids, box)), box
@@ -458,6 +458,39 @@ def test_a_tall_mark_behind_a_box_is_cleared_by_the_rays_seen_over_the_box(hall)
     live = layer._live(2.0)
     assert not live[cells["tall"]]
     assert live[cells["low"]] and live[cells["beyond"]]
+
+
+def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it(hall) -> None:
+    """A low box seen in a few frames only (fleeting) and then beside the robot, out of the
+    camera's view and below its rays, keeps its marks however long the robot waits there
+    (realistic mrb-02: they lapsed during a wait for a person and the robot drove into the
+    box); seen from afar and left behind, the same marks lapse with the decay."""
+    truth, _ = _with_box(hall, 3.5, 1.6, height=0.3)
+    frame = build_map(hall).grid.frame
+    inside = np.arange(-0.2, 0.21, 0.05)  # the box's cells, short of its edges
+    cells = np.array([frame.cell_of(3.5 + dx, 1.6 + dy) for dx in inside for dy in inside])
+    seen_from = Pose2D(1.0, 1.6, 0.0)
+    stays = {"beside": Pose2D(3.5, 2.3, 0.0), "far": Pose2D(8.0, 2.0, 0.0)}
+    live = {}
+    for where, pose in stays.items():
+        layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+        points = _depth_points_at(truth, seen_from, layer)
+        for k in range(4):  # fewer frames than a standing mark needs
+            layer.update(points, now=0.2 * k)
+        assert layer._live(0.6)[cells[:, 0], cells[:, 1]].any()
+        points = _depth_points_at(truth, pose, layer)
+        now = 0.6
+        while now < layer.settings.decay + 10.0:
+            now += 0.2
+            layer.update(points, now=now)
+        live[where] = layer._live(now)[cells[:, 0], cells[:, 1]]
+    assert live["beside"].mean() > 0.5, live["beside"].mean()
+    assert not live["far"].any()
+
+
+def _depth_points_at(world, pose: Pose2D, layer: ObstacleLayer):
+    sim = Simulator(world, start=pose, robot=RobotSpec(radius=0.3))
+    return depth_points(sim.camera.capture_depth(4), pose, band=layer.settings.band)
 
 
 def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> None:

@@ -25,6 +25,7 @@ SEEN_THROUGH = 0.05
 # below the camera's lowest ray (a camera 1 m up, 10 degrees down, sees 0.3 m high from
 # 1.1 m on) and cannot be seen again from where the robot stands.
 BESIDE = 1.2
+HELD_FRAMES = 2  # a mark seen in one frame only may be stereo noise at an edge: not held
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,11 @@ class LayerMarks:
     # free; -inf: never): a person who stopped in a door a moment ago stands as still as a
     # box, and only time tells them apart.
     first_seen: np.ndarray
+    # Last time the mark lay within BESIDE of the camera (-inf: never). There the camera
+    # cannot see it again if it is low (below the lowest ray) or beside the robot (out of
+    # a colour camera's view, 56 degrees wide on the D435i), so its age stops: a box's edge cells seen in a few frames
+    # lapsed while the robot waited beside it for a person, and it then drove into them.
+    held_at: np.ndarray
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
@@ -53,13 +59,13 @@ class LayerMarks:
         return cls(
             never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
             np.full(shape, -np.inf, dtype=np.float32), np.full(shape, np.inf, dtype=np.float32),
-            never.copy(),
+            never.copy(), never.copy(),
         )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
             self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
-            self.top.copy(), self.seen_from.copy(), self.first_seen.copy(),
+            self.top.copy(), self.seen_from.copy(), self.first_seen.copy(), self.held_at.copy(),
         )  # fmt: skip
 
 
@@ -154,7 +160,9 @@ class ObstacleLayer:
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
-            lapsed = ~self._holds(seen_at[rows, cols], frames[rows, cols], now)
+            lapsed = ~self._holds(
+                seen_at[rows, cols], frames[rows, cols], marks.held_at[rows, cols], now
+            )
             marks.top[rows, cols] = np.maximum(
                 np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
             )
@@ -169,7 +177,20 @@ class ObstacleLayer:
             frames[rows, cols] = np.where(
                 moved | lapsed, 1, np.minimum(frames[rows, cols], 254) + 1
             )
+        self._hold_beside(marks, points.origin, now)
         return marks
+
+    def _hold_beside(self, marks: LayerMarks, origin: tuple[float, float], now: float) -> None:
+        """Stop the age of the marks that hold within BESIDE of the camera: only a ray
+        through them clears them there, never time (what the rays pass over and miss, or
+        whose floor they see, is cleared before this)."""
+        rows, cols = self._window(*origin, BESIDE)
+        if rows.start >= rows.stop or cols.start >= cols.stop:
+            return
+        near = self._within(*origin, BESIDE, rows, cols)
+        held = marks.held_at[rows, cols]  # a view: written through
+        live = self._holds(marks.seen_at[rows, cols], marks.frames[rows, cols], held, now)
+        held[near & live & (marks.frames[rows, cols] >= HELD_FRAMES)] = now
 
     def _clear_seen_over(
         self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
@@ -210,6 +231,7 @@ class ObstacleLayer:
         marks.top[rows, cols] = -np.inf
         marks.seen_from[rows, cols] = np.inf
         marks.first_seen[rows, cols] = -np.inf
+        marks.held_at[rows, cols] = -np.inf
 
     def _cells_in_grid(
         self, xs: np.ndarray, ys: np.ndarray
@@ -225,11 +247,15 @@ class ObstacleLayer:
         """Cells whose mark still holds: seen recently, or standing and seen within the
         static memory."""
         rows, cols = rows or slice(None), cols or slice(None)
-        return self._holds(self.marks.seen_at[rows, cols], self.marks.frames[rows, cols], now)
+        m = self.marks
+        return self._holds(m.seen_at[rows, cols], m.frames[rows, cols], m.held_at[rows, cols], now)
 
-    def _holds(self, seen_at: np.ndarray, frames: np.ndarray, now: float) -> np.ndarray:
-        """Whether marks last seen at `seen_at` in `frames` frames still hold at `now`."""
-        age = now - seen_at
+    def _holds(
+        self, seen_at: np.ndarray, frames: np.ndarray, held_at: np.ndarray, now: float
+    ) -> np.ndarray:
+        """Whether marks last seen at `seen_at` in `frames` frames, last held beside the
+        camera at `held_at`, still hold at `now`."""
+        age = now - np.maximum(seen_at, held_at)
         s = self.settings
         return (age <= s.decay) | ((frames >= s.static_frames) & (age <= s.static_decay))
 
@@ -264,7 +290,8 @@ class ObstacleLayer:
         live = self._live(now)
         stands = self.marks.frames >= self.settings.static_frames
         if within is not None:
-            recent = (now - self.marks.seen_at) <= within
+            # Held beside the camera counts as seen: no look from here can renew it.
+            recent = (now - np.maximum(self.marks.seen_at, self.marks.held_at)) <= within
             if standing:
                 recent |= stands
             live &= recent
@@ -286,11 +313,15 @@ class ObstacleLayer:
         """The cells whose centres lie within `reach` of (x, y), as a mask of the grid."""
         mask = np.zeros((self.frame.height, self.frame.width), dtype=bool)
         rows, cols = self._window(x, y, reach)
+        mask[rows, cols] = self._within(x, y, reach, rows, cols)
+        return mask
+
+    def _within(self, x: float, y: float, reach: float, rows: slice, cols: slice) -> np.ndarray:
+        """Which cells of the window (rows, cols) have their centres within `reach` of (x, y)."""
         rr, cc = np.ogrid[rows, cols]
         centres_x = self.frame.origin_x + (cc + 0.5) * self.frame.resolution
         centres_y = self.frame.origin_y + (rr + 0.5) * self.frame.resolution
-        mask[rows, cols] = np.hypot(centres_x - x, centres_y - y) <= reach
-        return mask
+        return np.hypot(centres_x - x, centres_y - y) <= reach
 
     def fused(
         self,
