@@ -47,10 +47,10 @@ class LayerMarks:
     # free; -inf: never): a person who stopped in a door a moment ago stands as still as a
     # box, and only time tells them apart.
     first_seen: np.ndarray
-    # Last time the mark lay within BESIDE of the camera (-inf: never). There the camera
-    # cannot see it again if it is low (below the lowest ray) or beside the robot (out of
-    # a colour camera's view, 56 degrees wide on the D435i), so its age stops: a box's edge cells seen in a few frames
-    # lapsed while the robot waited beside it for a person, and it then drove into them.
+    # Last time the mark lay within BESIDE of the camera, below its lowest ray (-inf:
+    # never): the camera cannot see it again from there, so its age stops. A box's edge
+    # cells seen in a few frames lapsed while the robot waited beside it for a person, and
+    # it then drove into them.
     held_at: np.ndarray
 
     @classmethod
@@ -177,20 +177,30 @@ class ObstacleLayer:
             frames[rows, cols] = np.where(
                 moved | lapsed, 1, np.minimum(frames[rows, cols], 254) + 1
             )
-        self._hold_beside(marks, points.origin, now)
+        self._hold_beside(marks, points, now)
         return marks
 
-    def _hold_beside(self, marks: LayerMarks, origin: tuple[float, float], now: float) -> None:
-        """Stop the age of the marks that hold within BESIDE of the camera: only a ray
-        through them clears them there, never time (what the rays pass over and miss, or
-        whose floor they see, is cleared before this)."""
+    def _hold_beside(self, marks: LayerMarks, points: DepthPoints, now: float) -> None:
+        """Stop the age of the marks within BESIDE of the camera that stand lower than its
+        lowest ray there: no look from here can renew them, and only a ray through them
+        (the floor seen free) clears them. Taller ones age as before (out of view beside
+        the robot they are mostly people, and held they kept doors closed)."""
+        if not points.low_slopes.size:
+            return
+        origin = points.origin
         rows, cols = self._window(*origin, BESIDE)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return
-        near = self._within(*origin, BESIDE, rows, cols)
+        distance = self._distances(*origin, rows, cols)
+        lowest = points.camera_height + distance * float(points.low_slopes.min())
         held = marks.held_at[rows, cols]  # a view: written through
-        live = self._holds(marks.seen_at[rows, cols], marks.frames[rows, cols], held, now)
-        held[near & live & (marks.frames[rows, cols] >= HELD_FRAMES)] = now
+        hold = (distance <= BESIDE) & (marks.top[rows, cols] < lowest + SEEN_THROUGH)
+        # Not by the map's obstacles (those are the map's own, seen through the pose error;
+        # held, they closed the last gap to a target on a table, mrb-07), nor one frame's
+        # mark (stereo noise at an edge).
+        hold &= ~self.near_prior[rows, cols] & (marks.frames[rows, cols] >= HELD_FRAMES)
+        hold &= self._holds(marks.seen_at[rows, cols], marks.frames[rows, cols], held, now)
+        held[hold] = now
 
     def _clear_seen_over(
         self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
@@ -313,15 +323,15 @@ class ObstacleLayer:
         """The cells whose centres lie within `reach` of (x, y), as a mask of the grid."""
         mask = np.zeros((self.frame.height, self.frame.width), dtype=bool)
         rows, cols = self._window(x, y, reach)
-        mask[rows, cols] = self._within(x, y, reach, rows, cols)
+        mask[rows, cols] = self._distances(x, y, rows, cols) <= reach
         return mask
 
-    def _within(self, x: float, y: float, reach: float, rows: slice, cols: slice) -> np.ndarray:
-        """Which cells of the window (rows, cols) have their centres within `reach` of (x, y)."""
+    def _distances(self, x: float, y: float, rows: slice, cols: slice) -> np.ndarray:
+        """The distance from (x, y) of each cell centre of the window (rows, cols)."""
         rr, cc = np.ogrid[rows, cols]
         centres_x = self.frame.origin_x + (cc + 0.5) * self.frame.resolution
         centres_y = self.frame.origin_y + (rr + 0.5) * self.frame.resolution
-        return np.hypot(centres_x - x, centres_y - y) <= reach
+        return np.hypot(centres_x - x, centres_y - y)
 
     def fused(
         self,
