@@ -464,7 +464,8 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
     """A low box seen in a few frames only (fleeting) and then beside the robot, out of the
     camera's view and below its rays, keeps its marks however long the robot waits there
     (realistic mrb-02: they lapsed during a wait for a person and the robot drove into the
-    box); seen from afar and left behind, the same marks lapse with the decay."""
+    box); seen from afar and left behind, the same marks lapse with the decay, and so does
+    a tall mark beside the robot."""
     truth, _ = _with_box(hall, 3.5, 1.6, height=0.3)
     frame = build_map(hall).grid.frame
     inside = np.arange(-0.2, 0.21, 0.05)  # the box's cells, short of its edges
@@ -478,12 +479,18 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
         for k in range(4):  # fewer frames than a standing mark needs
             layer.update(points, now=0.2 * k)
         assert layer._live(0.6)[cells[:, 0], cells[:, 1]].any()
+        # A person's mark just as fresh on the robot's other side, out of view: tall, it
+        # ages (held, people's marks kept ways closed: b61).
+        person = layer.frame.cell_of(pose.x, pose.y + 0.6)
+        layer.marks.seen_at[person], layer.marks.frames[person] = 0.6, 3
+        layer.marks.top[person] = 1.1
         points = _depth_points_at(truth, pose, layer)
         now = 0.6
         while now < layer.settings.decay + 10.0:
             now += 0.2
             layer.update(points, now=now)
         live[where] = layer._live(now)[cells[:, 0], cells[:, 1]]
+        assert not layer._live(now)[person]
     assert live["beside"].mean() > 0.5, live["beside"].mean()
     assert not live["far"].any()
 
