@@ -464,15 +464,15 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
     """A low box seen in a few frames only (fleeting) and then beside the robot, out of the
     camera's view and below its rays, keeps its marks however long the robot waits there
     (realistic mrb-02: they lapsed during a wait for a person and the robot drove into the
-    box); seen from afar and left behind, the same marks lapse with the decay, and so does
-    a tall mark beside the robot."""
+    box); seen from afar and left behind, the same marks lapse with the decay, and so do a
+    tall mark beside the robot, a mark seen in one frame and one by the map's obstacles."""
     truth, _ = _with_box(hall, 3.5, 1.6, height=0.3)
     frame = build_map(hall).grid.frame
     inside = np.arange(-0.2, 0.21, 0.05)  # the box's cells, short of its edges
     cells = np.array([frame.cell_of(3.5 + dx, 1.6 + dy) for dx in inside for dy in inside])
     seen_from = Pose2D(1.0, 1.6, 0.0)
     stays = {"beside": Pose2D(3.5, 2.3, 0.0), "far": Pose2D(8.0, 2.0, 0.0)}
-    live = {}
+    live, recent = {}, {}
     for where, pose in stays.items():
         layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
         points = _depth_points_at(truth, seen_from, layer)
@@ -484,14 +484,28 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
         person = layer.frame.cell_of(pose.x, pose.y + 0.6)
         layer.marks.seen_at[person], layer.marks.frames[person] = 0.6, 3
         layer.marks.top[person] = 1.1
+        # Low marks that age all the same: one seen in a single frame (stereo noise at an
+        # edge), and one by the map's own sofa (the map's obstacle seen through the pose
+        # error; held, such marks closed the last gap to a target, mrb-07).
+        once = layer.frame.cell_of(pose.x - 0.3, pose.y + 0.6)
+        by_sofa = layer.frame.cell_of(2.9, 3.05)
+        assert layer.near_prior[by_sofa] and not layer.near_prior[once]
+        for cell, frames in ((once, 1), (by_sofa, 3)):
+            layer.marks.seen_at[cell], layer.marks.frames[cell] = 0.6, frames
+            layer.marks.top[cell] = 0.2
         points = _depth_points_at(truth, pose, layer)
         now = 0.6
         while now < layer.settings.decay + 10.0:
             now += 0.2
             layer.update(points, now=now)
         live[where] = layer._live(now)[cells[:, 0], cells[:, 1]]
-        assert not layer._live(now)[person]
+        for cell in (person, once, by_sofa):
+            assert not layer._live(now)[cell], cell
+        # The planner's "seen lately" counts a held mark as seen: else it plans through the
+        # box and the follower stops for it, again and again.
+        recent[where] = layer.marked(now, within=2.0)[cells[:, 0], cells[:, 1]]
     assert live["beside"].mean() > 0.5, live["beside"].mean()
+    assert recent["beside"].mean() > 0.5, recent["beside"].mean()
     assert not live["far"].any()
 
 
