@@ -451,20 +451,20 @@ class PathDrive:
         chosen anew every tick dithers for ever between two headings)."""
         assert self._follower is not None
         target = self._follower.path[self._follower.index]
-        best, best_gap = None, math.inf
         max_angular = self._follower.settings.max_angular
+        candidates = []
         for speed in (min(linear, 0.3), min(linear, 0.15)):
             for turn in np.linspace(-max_angular, max_angular, REJOIN_TURNS):
-                if self._arc_clearance(pose, speed, float(turn), remaining, solids) < limit:
-                    continue
                 yaw = pose.yaw + turn * 0.5
                 end = (pose.x + speed * math.cos(yaw), pose.y + speed * math.sin(yaw))
-                gap = math.dist(end, target)
-                if gap < best_gap:
-                    best, best_gap = (speed, float(turn)), gap
-        if best is not None:
-            self._rejoin_side = 0.0
-            return best
+                candidates.append((math.dist(end, target), speed, float(turn)))
+        # Nearest end first, and the first arc that keeps its distance taken: the choice of
+        # checking all 18 and taking the nearest that passes, at a fraction of the cost
+        # (these ticks made the tick's p99).
+        for _, speed, turn in sorted(candidates, key=lambda candidate: candidate[0]):
+            if self._arc_clearance(pose, speed, turn, remaining, solids) >= limit:
+                self._rejoin_side = 0.0
+                return speed, turn
         if self._rejoin_side == 0.0:
             bearing = math.atan2(target[1] - pose.y, target[0] - pose.x) - pose.yaw
             self._rejoin_side = 1.0 if math.sin(bearing) >= 0.0 else -1.0
