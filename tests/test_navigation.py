@@ -959,9 +959,9 @@ def test_an_estimate_further_off_than_it_believes_is_corrected_where_the_scan_fi
 
 def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(hall) -> None:
     """Two rules of the variance: a corridor match observes nothing along the corridor, so
-    it does not shrink the position's variance; a correction capped at 5 cm (1.5 degrees)
-    per update leaves what it did not apply in the variance, so the next search is not
-    narrowed past it."""
+    it does not shrink the position's variance; a correction capped at 5 cm per update
+    leaves what it did not apply in the variance, so the next search is not narrowed past
+    it."""
     true = Pose2D(6.5, 1.8, math.radians(150))
     localiser, first = _matched(hall, true, true)
     assert first.accepted
@@ -985,18 +985,6 @@ def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(h
     localiser.accept(capped)
     assert localiser.correction.compose(again).distance_to(held) <= 0.05 + 1e-6  # capped
     assert math.sqrt(localiser.variance_xy) > 0.1  # the rest, about 0.14 m, still uncertain
-    # The same in heading: 1.5 degrees of a 4 degree match applied, the rest uncertain.
-    localiser.variance_yaw = math.radians(10.0) ** 2
-    turned = Pose2D(again.x - 0.15, again.y, again.yaw)
-    held = localiser.correction.compose(turned)
-    off = Pose2D(held.x, held.y, held.yaw + math.radians(4.0))
-    localiser.accept(dataclasses.replace(
-        capped, correction=off.compose(_inverse(turned)), odometry=turned,
-        jump=(0.0, math.radians(4.0)),
-    ))  # fmt: skip
-    after = localiser.correction.compose(turned)
-    assert math.degrees(wrap_angle(after.yaw - held.yaw)) == pytest.approx(1.5, abs=1e-6)
-    assert math.degrees(math.sqrt(localiser.variance_yaw)) > 2.0  # about 2.4 still uncertain
 
 
 def test_a_first_match_that_fits_no_better_than_the_start_given_is_not_taken_whole(
@@ -1135,10 +1123,7 @@ def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
 def test_a_robot_standing_still_is_corrected_again_only_once_it_has_moved(hall) -> None:
     """AMCL's update_min_d: a robot standing still sees the same scene again; blended in
     match after match, what moves in that scene (a person it waits for) walked the estimate
-    1 m off in a bench episode. A match is applied once the odometry has moved, or at once
-    if it fits clearly better than the estimate: standing 11 degrees off for 15 s, the
-    estimate fitted 0.27 of the points and the match 0.6, and nothing was corrected
-    (mrb-06). Applied standing still, it is the same view again: the variance stays."""
+    1 m off in a bench episode. A match is applied once the odometry has moved."""
     true = Pose2D(6.5, 1.8, math.radians(150))
     localiser, first = _matched(hall, true, true)
     assert first.accepted
@@ -1155,20 +1140,11 @@ def test_a_robot_standing_still_is_corrected_again_only_once_it_has_moved(hall) 
     for _ in range(300):
         jitter = Pose2D(true.x + rng.normal(0, 0.0005), true.y, true.yaw + rng.normal(0, 0.0003))
         localiser.accept(dataclasses.replace(match, accepted=False, odometry=jitter))
-    # A person's points fit a pose off the estimate a little better than the estimate.
-    person = dataclasses.replace(match, predicted_quality=match.quality - 0.05)
-    localiser.accept(person)
+    localiser.accept(match)
     assert localiser.correction == fixed  # standing still: not applied
-    assert match.quality - match.predicted_quality >= localiser.settings.better_fit
-    variance = localiser.variance_xy
-    localiser.accept(match)  # the scan itself fits clearly better 0.15 m off
-    moved_by = localiser.correction.compose(true).distance_to(fixed.compose(true))
-    assert 0.0 < moved_by <= localiser.settings.max_step_xy + 1e-6
-    assert localiser.variance_xy == variance  # the same view again: no new measurement
-    applied = localiser.correction
     moved = Pose2D(true.x - 0.15, true.y, true.yaw)  # the odometry has moved 0.15 m
-    localiser.accept(dataclasses.replace(person, odometry=moved))
-    assert localiser.correction != applied
+    localiser.accept(dataclasses.replace(match, odometry=moved))
+    assert localiser.correction != fixed
 
 
 def test_a_featureless_corridor_does_not_make_the_estimate_jump(write_world) -> None:

@@ -419,19 +419,14 @@ class DepthScanLocaliser:
                     math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
                 )
             return
-        still = self._applied and (
+        if self._applied and (
             self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
-        )
-        better = match.quality - match.predicted_quality >= s.better_fit
-        if still and not better:
-            # It has not moved since the last correction: the same view again, nothing new.
-            # One that fits clearly better than the estimate does is taken even so: standing
-            # 11 degrees off for 15 s, the estimate fitted 0.27 of the points, the match 0.6
-            # (mrb-06), and waiting on the same view corrected nothing.
-            return
+        ):
+            return  # it has not moved since the last correction: nothing new
         self._applied = True
         self._travelled = self._turned = 0.0
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
+        better = match.quality - match.predicted_quality >= s.better_fit
         if large and not better:
             # The estimate fits the map about as well: another place that looks the same
             # (a second door, the next desk), not an error to correct.
@@ -470,10 +465,9 @@ class DepthScanLocaliser:
         r_xy, r_yaw = self._match_variances
         w = self.variance_xy / (self.variance_xy + r_xy)
         w_yaw = self.variance_yaw / (self.variance_yaw + r_yaw)
-        if not still:  # the same view again is no new measurement: the variance stays
-            if not match.along_unobserved:  # a corridor says nothing of the way along it
-                self.variance_xy *= 1.0 - w
-            self.variance_yaw *= 1.0 - w_yaw
+        if not match.along_unobserved:  # a corridor says nothing of the way along it
+            self.variance_xy *= 1.0 - w
+        self.variance_yaw *= 1.0 - w_yaw
         dx, dy = w * (there.x - here.x), w * (there.y - here.y)
         step = math.hypot(dx, dy)
         if step > s.max_step_xy:
@@ -482,10 +476,7 @@ class DepthScanLocaliser:
             # next search must not be narrowed past it.
             self.variance_xy = max(self.variance_xy, (step - s.max_step_xy) ** 2)
         cap = math.radians(s.max_step_yaw)
-        wanted = w_yaw * wrap_angle(there.yaw - here.yaw)
-        turn = max(-cap, min(cap, wanted))
-        if abs(wanted) > cap:  # ditto in heading: 1.5 of 4.8 degrees, and the rest believed
-            self.variance_yaw = max(self.variance_yaw, (abs(wanted) - cap) ** 2)
+        turn = max(-cap, min(cap, w_yaw * wrap_angle(there.yaw - here.yaw)))
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
         self.correction = moved.compose(_inverse(match.odometry))
 
