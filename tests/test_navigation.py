@@ -852,6 +852,56 @@ def test_the_arc_a_command_drives_is_predicted_from_the_velocity_the_base_has(ha
     assert np.hypot(*(instant[:steps] - driven[:steps]).T).max() > 0.06
 
 
+def test_a_rejoin_takes_the_arc_ending_nearest_the_path_of_all_that_keep_their_distance(
+    hall,
+) -> None:
+    """With marks beside the way, the rejoin's choice (arcs sorted by how near their end lies
+    to the path, the first that passes taken) is checked against trying every arc: the
+    nearest of those that keep their distance, or a turn on the spot when none does."""
+    from nava3_bt.navigation.drive import REJOIN_TURNS
+
+    rig = Rig(hall, start=Pose2D(1.0, 2.0, 0.0))
+    rig.drive.start((8.0, 2.0))
+    rig.drive_for(0.5)  # planned and following: the marks go in after, or its view clears them
+    marks = rig.layer.marks
+    beside = [(2.0, 2.3), (2.0, 2.35), (2.05, 2.3), (1.8, 1.55), (1.85, 1.55)]
+    across = [(3.0, float(y)) for y in np.arange(1.4, 2.65, 0.05)]  # no arc passes before it
+    for x, y in beside + across:
+        row, col = rig.layer.frame.cell_of(x, y)
+        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+    drive = rig.drive
+    assert drive._follower is not None
+    target = drive._follower.path[drive._follower.index]
+    max_angular = drive._follower.settings.max_angular
+    arcs = turned = 0
+    poses = [
+        Pose2D(float(x), float(y), float(yaw))
+        for x in (*np.arange(1.0, 1.8, 0.1), 2.66, 2.7)
+        for y in np.arange(1.8, 2.2, 0.1)
+        for yaw in np.radians(np.arange(-60.0, 61.0, 15.0))
+    ]
+    for pose in poses:
+        solids = drive._solids_near(pose, 0.0)
+        limit = drive._arc_limit(pose, solids)
+        passing = []
+        for speed in (0.3, 0.15):
+            for turn in np.linspace(-max_angular, max_angular, REJOIN_TURNS):
+                end_yaw = pose.yaw + turn * 0.5
+                end = (pose.x + speed * math.cos(end_yaw), pose.y + speed * math.sin(end_yaw))
+                if drive._arc_clearance(pose, speed, float(turn), 5.0, solids) >= limit:
+                    passing.append((math.dist(end, target), speed, float(turn)))
+        drive._rejoin_side = 0.0
+        chosen = drive._rejoin(pose, 0.5, 5.0, solids, limit)
+        if passing:
+            arcs += 1
+            assert chosen == min(passing, key=lambda arc: arc[0])[1:], pose
+        else:
+            turned += 1
+            assert chosen[0] == 0.0 and abs(chosen[1]) == max_angular / 2.0, pose
+    rig.compute.shutdown()
+    assert arcs > 50 and turned > 0, (arcs, turned)  # both ways were exercised
+
+
 def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_little(hall) -> None:
     """The chairs round a meeting table, moved since the map was made, fit a scan taken 0.1 m
     off about as well as the truth: applied half at a time, match after match walked the

@@ -459,7 +459,7 @@ class PathDrive:
                 end = (pose.x + speed * math.cos(yaw), pose.y + speed * math.sin(yaw))
                 candidates.append((math.dist(end, target), speed, float(turn)))
         # Nearest end first, and the first arc that keeps its distance taken: the choice of
-        # checking all 18 and taking the nearest that passes, at a fraction of the cost
+        # checking all of them and taking the nearest that passes, at a fraction of the cost
         # (these ticks made the tick's p99).
         for _, speed, turn in sorted(candidates, key=lambda candidate: candidate[0]):
             if self._arc_clearance(pose, speed, turn, remaining, solids) >= limit:
