@@ -1160,6 +1160,23 @@ def test_the_distance_field_is_zero_on_a_surface_between_cells() -> None:
     assert np.allclose(at(1.1), 0.1, atol=0.005)  # inside it counts as much as in front
 
 
+def test_the_distance_fields_fit_table_scores_as_the_distance_per_cell_does() -> None:
+    """The wide search scores points by a table made once per sigma: the same values as
+    exp(-(distance / sigma)^2) from the cell's distance, off the map too (nothing fits)."""
+    frame = GridFrame(origin_x=-1.0, origin_y=2.0, resolution=0.05, width=40, height=20)
+    data = np.zeros((20, 40), dtype=np.int8)
+    data[:, 20:] = OCCUPIED
+    data[5:9, 3:6] = OCCUPIED
+    field = DistanceField(OccupancyGrid(data=data, frame=frame))
+    rng = np.random.default_rng(3)
+    x = rng.uniform(-1.5, 1.5, (50, 30))  # a quarter of them off the map, either side
+    y = rng.uniform(1.7, 3.3, (50, 30))
+    for sigma in (0.08, 0.2):
+        expected = np.exp(-((field.at(np.stack([x, y], axis=-1)) / sigma) ** 2))
+        assert np.array_equal(field.fit(x, y, sigma=sigma), expected)
+    assert (field.fit(x, y, sigma=0.08)[(x < -1.0) | (x >= 1.0)] == 0.0).all()
+
+
 def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
     true = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa, the cabinet and the wall
     believed = Pose2D(true.x + 0.4, true.y - 0.3, true.yaw + math.radians(10))  # 0.5 m, 10 deg

@@ -135,6 +135,30 @@ class DistanceField:
         to_free = ndimage.distance_transform_edt(~free) if free.any() else np.full(free.shape, 1e3)
         cells = np.where(occupied, 0.5 - to_free, to_occupied - 0.5)
         self.signed = (cells * grid.frame.resolution).astype(np.float32)
+        self._fits: dict[float, np.ndarray] = {}  # sigma -> per-cell fit, bordered by 0
+
+    def fit(
+        self, x: np.ndarray, y: np.ndarray, *, sigma: float, smooth: bool = False
+    ) -> np.ndarray:
+        """How well each point lies on a surface, exp(-(distance / sigma)^2): 0 off the map.
+        Per cell (not `smooth`) it is looked up in a table made once per sigma, the same
+        values as from `at`, without the work per point: the wide search scores thousands
+        of candidate poses per match."""
+        if smooth:
+            distance = self.at(np.stack([x, y], axis=-1), smooth=True)
+            return np.exp(-((distance / sigma) ** 2))
+        table = self._fits.get(sigma)
+        if table is None:
+            # A border of cells off the map: every point outside lands on it (10 m away).
+            table = np.zeros((self.frame.height + 2, self.frame.width + 2), dtype=np.float32)
+            table[1:-1, 1:-1] = np.exp(-((np.abs(self.signed) / sigma) ** 2))
+            self._fits[sigma] = table
+        f = self.frame
+        cols = np.floor((x - f.origin_x) / f.resolution).astype(np.int64)
+        rows = np.floor((y - f.origin_y) / f.resolution).astype(np.int64)
+        np.clip(cols, -1, f.width, out=cols)
+        np.clip(rows, -1, f.height, out=rows)
+        return table.ravel()[(rows + 1) * (f.width + 2) + cols + 1]
 
     def at(self, xy: np.ndarray, *, smooth: bool = False) -> np.ndarray:
         """The distance at each point (10 m off the map): the cell's, or interpolated
@@ -177,8 +201,7 @@ def match_scan(
         c, s = np.cos(yaws), np.sin(yaws)
         px = xs[:, None] + c[:, None] * scan_base[None, :, 0] - s[:, None] * scan_base[None, :, 1]
         py = ys[:, None] + s[:, None] * scan_base[None, :, 0] + c[:, None] * scan_base[None, :, 1]
-        distance = field.at(np.stack([px, py], axis=-1), smooth=smooth)
-        fit = np.exp(-((distance / settings.sigma) ** 2)).mean(axis=1)
+        fit = field.fit(px, py, sigma=settings.sigma, smooth=smooth).mean(axis=1)
         # The motion prior: odometry is roughly right, so a far candidate needs a better fit
         # (repeated structure one door further is the commonest wrong match).
         offset = np.hypot(xs - predicted.x, ys - predicted.y) / settings.prior_xy
