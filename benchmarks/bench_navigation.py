@@ -5,7 +5,9 @@
 Reports, per decimated depth frame: projection, obstacle-layer update and scan match (ms,
 mean and p95) against the targets (layer <= 5 ms, match <= 50 ms on one core); then the
 tick p99 of office missions with live sensing and without (target: within 1 ms), and their
-wall time under `ideal` and `realistic` side by side (target: realistic <= 2x ideal).
+wall time under `ideal`, `realistic-navigation` and `realistic` side by side (target:
+realistic <= 2x ideal), also per simulated second: under `realistic` the calibrated pointer's
+misses make missions longer, which is searching, not the cost of sensing.
 """
 
 from __future__ import annotations
@@ -74,9 +76,10 @@ def missions(count: int) -> None:
     for label, conditions, sensing in (
         ("ideal, no live sensing", "ideal", False),
         ("ideal", "ideal", True),
+        ("realistic-navigation", "realistic-navigation", True),
         ("realistic", "realistic", True),
     ):
-        walls, ticks = [], []
+        walls, ticks, times = [], [], []
         for k in range(count):
             config = SimMissionConfig(
                 world="office",
@@ -94,14 +97,26 @@ def missions(count: int) -> None:
             report = mission.run()
             walls.append(report.wall_time_s)
             ticks.append(report.tick_p99_ms)
-        rows[label] = (float(np.mean(walls)), float(np.mean(ticks)))
-    print(f"office coffee missions ({count} each):")
-    for label, (wall, tick) in rows.items():
-        print(f"  {label:<24} wall {wall:6.2f} s   tick p99 {tick:5.2f} ms")
-    ideal, realistic = rows["ideal"][0], rows["realistic"][0]
+            times.append(report.mission_time_s)
+        rows[label] = (float(np.mean(walls)), float(np.mean(ticks)), float(np.mean(times)))
+    print(f"office coffee missions ({count} each; SIMULATED perception):")
+    for label, (wall, tick, mission) in rows.items():
+        print(
+            f"  {label:<24} wall {wall:6.2f} s   mission {mission:6.1f} s"
+            f"   wall per mission s {wall / mission:5.3f}   tick p99 {tick:5.2f} ms"
+        )
     tick_cost = rows["ideal"][1] - rows["ideal, no live sensing"][1]
     print(f"  tick p99 cost of live sensing: {tick_cost:+.2f} ms (target within 1 ms)")
-    print(f"  realistic / ideal wall time: {realistic / ideal:.2f}x (target <= 2x)")
+    ideal = rows["ideal"]
+    for label in ("realistic", "realistic-navigation"):
+        wall, _, mission = rows[label]
+        print(f"  {label} / ideal wall time: {wall / ideal[0]:.2f}x (target <= 2x)")
+        # Under `realistic` the calibrated pointer misses and the robot searches on: a longer
+        # mission, not a slower executive. Per simulated second, the cost of the work itself.
+        print(
+            f"    per simulated second: {(wall / mission) / (ideal[0] / ideal[2]):.2f}x"
+            f" (missions {mission / ideal[2]:.2f}x as long)"
+        )
 
 
 def _rebuilt(config: SimMissionConfig, navigation) -> SimMission:
