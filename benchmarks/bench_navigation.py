@@ -31,6 +31,16 @@ from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 
+
+@dataclasses.dataclass(frozen=True)
+class MissionRow:
+    """Means over one variant's missions."""
+
+    wall: float  # s
+    tick_p99: float  # ms
+    mission: float  # simulated s
+
+
 STARTS = (Pose2D(8.7, 5.6, 0.0), Pose2D(9.5, 5.6, 1.57), Pose2D(20.0, 6.0, 3.1))
 
 
@@ -98,24 +108,30 @@ def missions(count: int) -> None:
             walls.append(report.wall_time_s)
             ticks.append(report.tick_p99_ms)
             times.append(report.mission_time_s)
-        rows[label] = (float(np.mean(walls)), float(np.mean(ticks)), float(np.mean(times)))
-    print(f"office coffee missions ({count} each; SIMULATED perception):")
-    for label, (wall, tick, mission) in rows.items():
-        print(
-            f"  {label:<24} wall {wall:6.2f} s   mission {mission:6.1f} s"
-            f"   wall per mission s {wall / mission:5.3f}   tick p99 {tick:5.2f} ms"
+        rows[label] = MissionRow(
+            wall=float(np.mean(walls)),
+            tick_p99=float(np.mean(ticks)),
+            mission=float(np.mean(times)),
         )
-    tick_cost = rows["ideal"][1] - rows["ideal, no live sensing"][1]
+    print(f"office coffee missions ({count} each; SIMULATED perception):")
+    for label, row in rows.items():
+        print(
+            f"  {label:<24} wall {row.wall:6.2f} s   mission {row.mission:6.1f} s"
+            f"   wall per mission s {row.wall / row.mission:5.3f}"
+            f"   tick p99 {row.tick_p99:5.2f} ms"
+        )
+    tick_cost = rows["ideal"].tick_p99 - rows["ideal, no live sensing"].tick_p99
     print(f"  tick p99 cost of live sensing: {tick_cost:+.2f} ms (target within 1 ms)")
     ideal = rows["ideal"]
     for label in ("realistic", "realistic-navigation"):
-        wall, _, mission = rows[label]
-        print(f"  {label} / ideal wall time: {wall / ideal[0]:.2f}x (target <= 2x)")
+        row = rows[label]
+        print(f"  {label} / ideal wall time: {row.wall / ideal.wall:.2f}x (target <= 2x)")
         # Under `realistic` the calibrated pointer misses and the robot searches on: a longer
         # mission, not a slower executive. Per simulated second, the cost of the work itself.
+        per_second = (row.wall / row.mission) / (ideal.wall / ideal.mission)
         print(
-            f"    per simulated second: {(wall / mission) / (ideal[0] / ideal[2]):.2f}x"
-            f" (missions {mission / ideal[2]:.2f}x as long)"
+            f"    per simulated second: {per_second:.2f}x"
+            f" (missions {row.mission / ideal.mission:.2f}x as long)"
         )
 
 

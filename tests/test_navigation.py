@@ -1153,7 +1153,7 @@ def test_the_distance_field_is_zero_on_a_surface_between_cells() -> None:
     along = np.linspace(0.3, 0.7, 9)
 
     def at(x: float) -> np.ndarray:
-        return field.at(np.stack([np.full_like(along, x), along], axis=1), smooth=True)
+        return field.at(np.stack([np.full_like(along, x), along], axis=1))
 
     assert np.all(at(1.0) < 0.005)  # on the surface (measured to cell centres: 2.5-5 cm)
     assert np.allclose(at(0.9), 0.1, atol=0.005)  # in front of it
@@ -1162,7 +1162,8 @@ def test_the_distance_field_is_zero_on_a_surface_between_cells() -> None:
 
 def test_the_distance_fields_fit_table_scores_as_the_distance_per_cell_does() -> None:
     """The wide search scores points by a table made once per sigma: the same values as
-    exp(-(distance / sigma)^2) from the cell's distance, off the map too (nothing fits)."""
+    exp(-(distance / sigma)^2) from the distance of the cell each point lies in, off the map
+    too (10 m: nothing fits)."""
     frame = GridFrame(origin_x=-1.0, origin_y=2.0, resolution=0.05, width=40, height=20)
     data = np.zeros((20, 40), dtype=np.int8)
     data[:, 20:] = OCCUPIED
@@ -1171,8 +1172,12 @@ def test_the_distance_fields_fit_table_scores_as_the_distance_per_cell_does() ->
     rng = np.random.default_rng(3)
     x = rng.uniform(-1.5, 1.5, (50, 30))  # a quarter of them off the map, either side
     y = rng.uniform(1.7, 3.3, (50, 30))
+    cols, rows = np.floor((x + 1.0) / 0.05).astype(int), np.floor((y - 2.0) / 0.05).astype(int)
+    inside = (cols >= 0) & (cols < 40) & (rows >= 0) & (rows < 20)
+    distance = np.full(x.shape, 10.0, dtype=np.float32)
+    distance[inside] = np.abs(field.signed[rows[inside], cols[inside]])
     for sigma in (0.08, 0.2):
-        expected = np.exp(-((field.at(np.stack([x, y], axis=-1)) / sigma) ** 2))
+        expected = np.exp(-((distance / sigma) ** 2))
         assert np.array_equal(field.fit(x, y, sigma=sigma), expected)
     assert (field.fit(x, y, sigma=0.08)[(x < -1.0) | (x >= 1.0)] == 0.0).all()
 

@@ -141,12 +141,11 @@ class DistanceField:
         self, x: np.ndarray, y: np.ndarray, *, sigma: float, smooth: bool = False
     ) -> np.ndarray:
         """How well each point lies on a surface, exp(-(distance / sigma)^2): 0 off the map.
-        Per cell (not `smooth`) it is looked up in a table made once per sigma, the same
-        values as from `at`, without the work per point: the wide search scores thousands
-        of candidate poses per match."""
+        `smooth`: from the distance interpolated between cell centres (`at`, for the
+        refinement's small steps). Otherwise the cell's, looked up in a table made once per
+        sigma: the wide search scores thousands of candidate poses per match."""
         if smooth:
-            distance = self.at(np.stack([x, y], axis=-1), smooth=True)
-            return np.exp(-((distance / sigma) ** 2))
+            return np.exp(-((self.at(np.stack([x, y], axis=-1)) / sigma) ** 2))
         table = self._fits.get(sigma)
         if table is None:
             # A border of cells off the map: every point outside lands on it (10 m away).
@@ -160,18 +159,12 @@ class DistanceField:
         np.clip(rows, -1, f.height, out=rows)
         return table.ravel()[(rows + 1) * (f.width + 2) + cols + 1]
 
-    def at(self, xy: np.ndarray, *, smooth: bool = False) -> np.ndarray:
-        """The distance at each point (10 m off the map): the cell's, or interpolated
-        between the four nearest centres (`smooth`, for the refinement's small steps)."""
+    def at(self, xy: np.ndarray) -> np.ndarray:
+        """The distance at each point (..., 2), interpolated between the four nearest cell
+        centres (10 m off the map)."""
         f = self.frame
         u = (xy[..., 0] - f.origin_x) / f.resolution
         v = (xy[..., 1] - f.origin_y) / f.resolution
-        if not smooth:
-            cols, rows = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
-            inside = (rows >= 0) & (rows < f.height) & (cols >= 0) & (cols < f.width)
-            out = np.full(xy.shape[:-1], 10.0, dtype=np.float32)
-            out[inside] = np.abs(self.signed[rows[inside], cols[inside]])
-            return out
         # Centres sit at integer coordinates; off the map counts as far from everything.
         coordinates = np.stack([v.ravel() - 0.5, u.ravel() - 0.5])
         signed = ndimage.map_coordinates(self.signed, coordinates, order=1, cval=10.0)
