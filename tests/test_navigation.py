@@ -5,6 +5,7 @@ corridor, and the real CAN driver avoiding an unmapped box in real time."""
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 from pathlib import Path
@@ -12,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import py_trees
 import pytest
+from scipy import ndimage
 from shapely.geometry import Point
 
 from nava3_bt import blackboard
@@ -38,6 +40,7 @@ from nava3_bt.navigation.localisation import (
     match_scan,
 )
 from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
+from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.sim_stubs.conditions import PeopleCondition, Span, load_conditions
 from nava3_bt.sim_stubs.people import Crowd, Person
 from nava3_bt.sim_stubs.simulator import RobotSpec, Simulator
@@ -1084,6 +1087,41 @@ def test_a_robot_that_cut_a_corner_by_a_door_still_gets_through() -> None:
         status = rig.go((6.5, 5.3), 20.0)
         assert status == Status.SUCCESS, (yaw, rig.messages[-3:])
         assert rig.sim.base.contacts == 0, yaw
+
+
+def test_a_path_planned_between_two_mapped_faces_passes_the_arcs_with_both_faces_marked() -> None:
+    """In the office, between the tea room's counter and the wall below it, the planner's
+    path keeps its 0.4 m from both. Depth marks each face a cell outside the map (half of a
+    face's points fall beyond its cell): the arcs the follower drives along that path must
+    still pass, or the robot turns on the spot there until it gives the goal up (the coffee
+    mission, realistic-navigation: 502 s against 45 s under ideal)."""
+    from nava3_bt.navigation.drive import ARC_MARGIN
+    from nava3_bt.sim_stubs.world_file import load_world
+
+    rig = Rig(load_world("office"), start=Pose2D(12.2, 6.82, 0.0))
+    path = rig.drive.planner.plan((12.2, 6.82), (13.4, 6.82))
+    assert path is not None
+    squeezed = [p for p in path if 12.7 <= p[0] <= 13.3]
+    grid = rig.map.grid
+    assert squeezed and all(  # the squeeze: as near both faces as the planner goes
+        grid.clearance[grid.frame.cell_of(*p)] < 0.45 for p in squeezed
+    )
+    mapped = grid.data == OCCUPIED
+    faces = ndimage.binary_dilation(mapped) & ~mapped
+    rows, cols = np.nonzero(faces)
+    centres = grid.frame.centres_of(rows, cols)
+    near = np.hypot(centres[:, 0] - 13.0, centres[:, 1] - 6.82) < 1.5
+    marks = rig.layer.marks
+    for row, col in zip(rows[near], cols[near], strict=True):
+        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+    drive = rig.drive
+    drive._follower = PurePursuit(path)  # following it (the arcs' reach is its top speed)
+    for (x0, y0), (x1, y1) in itertools.pairwise(squeezed):
+        pose = Pose2D(x0, y0, math.atan2(y1 - y0, x1 - x0))
+        solids = drive._solids_near(pose, 0.0)
+        clearance = drive._arc_clearance(pose, 0.3, 0.0, 5.0, solids)
+        assert clearance >= drive.robot_radius + ARC_MARGIN, (pose, clearance)
+    rig.compute.shutdown()
 
 
 def _matched(world, true: Pose2D, believed: Pose2D):

@@ -64,6 +64,13 @@ ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this 
 # obstacles (the planner keeps only 0.1 m from them: a wider margin refused the paths it
 # planned through doors).
 UNMAPPED_MARGIN = 0.05
+# A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
+# cell is grown by half a cell (`_square_distances`). A mark by a mapped obstacle (its face,
+# half of whose points fall in the free cell beyond it) counts this much farther: grown like
+# a mapped cell, it lay 0.05 m nearer than the face the planner kept 0.4 m from, and a path
+# between a counter and a wall, planned 0.4 m from both, passed 0.35 m from their marks,
+# which the arcs refused (the robot turned on the spot there for 40 s, then gave the goal up).
+MARK_IN_CELL = 0.5
 ARC_STEP = 0.1  # s between the poses checked along it
 ARC_HORIZON = 3.0  # s: the longest an arc is followed while the base's velocity ramps
 REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
@@ -420,7 +427,8 @@ class PathDrive:
     def _solids_near(self, pose: Pose2D, now: float) -> Solids:
         """Centres (N, 2) of the cells an arc from `pose` could come near, the map's
         non-free cells and the live marks (by the map's obstacles too), read once; and how
-        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map."""
+        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map, half a
+        cell less for one by it (MARK_IN_CELL)."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
@@ -439,7 +447,10 @@ class PathDrive:
             return mapped, np.zeros(len(mapped))
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
         unmapped = self.layer.away_from_map(marks)
-        nearer = np.concatenate([np.zeros(len(mapped)), UNMAPPED_MARGIN * unmapped])
+        by_map = -MARK_IN_CELL * self._cell
+        nearer = np.concatenate(
+            [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, by_map)]
+        )
         return np.concatenate([mapped, marks]), nearer
 
     def _rejoin(
