@@ -957,6 +957,33 @@ def test_a_yaw_error_from_panoramic_turns_without_a_match_is_corrected_after(hal
     assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
 
 
+@pytest.mark.parametrize("turning", [0.0, 3.0])  # degrees a frame: standing still, turning
+def test_a_heading_10_degrees_off_while_believed_is_found_where_the_scan_alone_fits(
+    hall, turning: float
+) -> None:
+    """Localised, then the heading 10 degrees off while the estimate believes 1-2 (look
+    rounds at a 4.8 % angular scale error, each match kept near the prediction by the narrow
+    motion prior): the scan alone fits far better a degree from the truth, standing still
+    or turning (mrb-06, realistic-navigation: it stayed 10 degrees off for 14 s standing
+    still by Meeting Room B's chairs, then a look round put it 26 degrees off, lost)."""
+    start = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa, the cabinet and the wall
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+    off = math.radians(10.0)
+    for k in range(1, 21):
+        true = Pose2D(start.x, start.y, start.yaw + math.radians(turning * k))
+        odometry = Pose2D(start.x, start.y, true.yaw + off)
+        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
+        scan = _to_base(
+            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
+        )
+        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
+                                    localiser.search_settings()))  # fmt: skip
+    estimate = localiser.correction.compose(odometry)
+    assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
+    assert estimate.distance_to(true) < 0.1, estimate
+
+
 def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hall) -> None:
     """Localised, then a slip: odometry is 0.45 m off along the robot's way while the
     estimate is believed to a few centimetres. The scans lie badly on the map at the

@@ -44,6 +44,16 @@ LOST_YAW = 1.0  # degrees
 # this much better (share of points) at a pose at least this far from the one taken.
 PEAK_GAIN = 0.1
 PEAK_OFFSET = 0.15  # m: one and a half of the wide search's steps
+# The same in heading alone, among the wide search's candidates within PEAK_OFFSET of the
+# prediction (a corridor's repeats along it do not hide a heading off): the scan alone fits
+# this much better at a heading this far off the one taken, and no other heading there fits
+# about as well. Stricter than the position's: moved chairs fit a few degrees off as well as
+# the map does (a looser rule, 0.1 and 3 degrees, lost 6 of 31 episodes, b64). Without it,
+# look rounds at a 4.8 % angular scale error left the estimate 10 degrees off while the scan
+# alone fitted 0.3-0.5 more of its points a degree from the truth, match after match, until
+# the next look round put it 26 degrees off and it was lost (mrb-06, realistic-navigation).
+PEAK_TURN_GAIN = 0.3
+PEAK_TURN = 5.0  # degrees: two and a half of the wide search's steps
 
 
 @dataclass(frozen=True)
@@ -107,6 +117,12 @@ class Match:
     peak_offset: float = 0.0  # m
     peak_gain: float = 0.0
     peak_correction: Pose2D | None = None  # map <- odom that puts the scan there
+    # Where the scan alone fits best near the prediction's position (PEAK_OFFSET), in
+    # heading: how far that heading lies from the one taken (rad; 0 where other headings
+    # there fit about as well), how much better it fits, and map <- odom that puts it there.
+    turn_offset: float = 0.0
+    turn_gain: float = 0.0
+    turn_correction: Pose2D | None = None
     along_unobserved: bool = False  # a corridor: the prediction kept along it
 
     @property
@@ -265,10 +281,21 @@ def match_scan(
     here = int(
         np.argmin(np.hypot(xs - predicted.x, ys - predicted.y) + np.abs(yaws - predicted.yaw))
     )
+    local = np.flatnonzero(np.hypot(xs - predicted.x, ys - predicted.y) <= PEAK_OFFSET)
+    turn = int(local[np.argmax(raw[local])])
+    rivals = local[raw[local] >= raw[turn] - settings.ambiguity]
+    turn_spread = np.abs(np.angle(np.exp(1j * (yaws[rivals] - yaws[turn])))).max()
+    turn_offset = abs(wrap_angle(float(yaws[turn]) - pose.yaw))
+    if turn_spread > math.radians(settings.step_yaw):  # other headings fit about as well
+        turn_offset = 0.0
     return Match(
         found, quality, spread, accepted, points, jump, odom_pose, at_prediction,
         peak_offset=math.hypot(float(xs[peak]) - pose.x, float(ys[peak]) - pose.y),
         peak_gain=float(raw[peak] - raw[here]),
+        turn_offset=turn_offset, turn_gain=float(raw[turn] - raw[here]),
+        turn_correction=Pose2D(float(xs[turn]), float(ys[turn]), float(yaws[turn])).compose(
+            _inverse(odom_pose)
+        ),
         peak_correction=Pose2D(float(xs[peak]), float(ys[peak]), float(yaws[peak])).compose(
             _inverse(odom_pose)
         ),
@@ -389,7 +416,17 @@ class DepthScanLocaliser:
             and match.peak_offset >= max(PEAK_OFFSET, 2.0 * math.sqrt(self.variance_xy + r_xy))
         )
 
-    def _widened(self, match: Match) -> bool:
+    def _prior_turned(self, match: Match) -> bool:
+        """Whether the motion prior held the heading: near the prediction's position the
+        scan alone fits far better (`PEAK_TURN_GAIN`) at a heading further off than the
+        estimate's own spread allows (and the wide search's step)."""
+        _, r_yaw = self._match_variances
+        least = max(
+            math.radians(self.settings.step_yaw), 2.0 * math.sqrt(self.variance_yaw + r_yaw)
+        )
+        return match.turn_gain >= PEAK_TURN_GAIN and match.turn_offset > least
+
+    def _widened(self, match: Match, *, heading_only: bool = False) -> bool:
         """Widen the search where the scan alone fits clearly better elsewhere: the
         estimate is further off than it believes. Odometry's scale error grows with the
         distance, not its root: 4 % put it 0.7 m off along a 15 m corridor while it believed
@@ -397,22 +434,35 @@ class DepthScanLocaliser:
         realistic-navigation). Only once three such fits agree: one view of moved chairs
         close by, turning with the heading 4 degrees off, fitted better 0.3 m off, and
         widened at once, the next matches took it (mra-07). A large correction found so
-        still needs a clearly better fit and three agreeing matches."""
-        if not self._prior_chose(match):
+        still needs a clearly better fit and three agreeing matches. Likewise the heading
+        alone (`_prior_turned`); `heading_only`: that rule only (an unaccepted match)."""
+        if self._prior_chose(match) and not heading_only:
+            peak = match.peak_correction
+        elif self._prior_turned(match):
+            peak = match.turn_correction
+        else:
             self._peak_pending, self._peak_agreeing = None, 0
             return False
-        there = match.peak_correction.compose(match.odometry)
+        there = peak.compose(match.odometry)
         agrees = self._peak_pending is not None and _agree(
             self._peak_pending.compose(match.odometry), there
         )
         self._peak_agreeing = self._peak_agreeing + 1 if agrees else 1
-        self._peak_pending = match.peak_correction
+        self._peak_pending = peak
         if self._peak_agreeing < self.settings.snap_agreement:
             return False  # applied as usual meanwhile
-        # Twice the offset: as wide as the offset itself, the prior still outweighed it.
-        wide = (2.0 * match.peak_offset) ** 2
-        self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
         self._peak_pending, self._peak_agreeing = None, 0
+        # Twice the offset: as wide as the offset itself, the prior still outweighed it.
+        if peak is match.peak_correction:
+            wide = (2.0 * match.peak_offset) ** 2
+            self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
+            return True
+        turned = (2.0 * match.turn_offset) ** 2
+        self.variance_yaw = min(math.radians(UNKNOWN_YAW) ** 2, max(self.variance_yaw, turned))
+        # A heading that far off has put the position off on the way: it is widened to the
+        # offsets the heading's rule looked within.
+        wide = (2.0 * PEAK_OFFSET) ** 2
+        self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
         return True
 
     def _measured(self) -> None:
@@ -425,7 +475,15 @@ class DepthScanLocaliser:
         self.last = match
         self._predict(match.odometry)
         s = self.settings
-        if match.accepted and self._applied and self._widened(match):
+        # Unaccepted too, in heading: a prediction 10 degrees off fits too few points to be
+        # accepted, and the match the prior keeps by it no better (for the position, a scan
+        # that fits that badly widens the search already: LOST_FIT).
+        heading = not match.accepted and self._prior_turned(match)
+        if (
+            self._applied
+            and (match.accepted or heading)
+            and self._widened(match, heading_only=not match.accepted)
+        ):
             return
         if not match.accepted:
             lost = match.points >= s.min_points and match.predicted_quality < LOST_FIT
@@ -435,9 +493,16 @@ class DepthScanLocaliser:
                     math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
                 )
             return
-        if self._applied and (
-            self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
-        ):
+        still = self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
+        # Standing still, a scan says nothing new of an estimate as good as a match, but
+        # much to one known to be off (widened, or lost): one that stood 14 s by Meeting
+        # Room B's chairs, widened to 19 degrees after fitting 0.3 of its points better 10
+        # degrees off, applied nothing until it turned, and a blend of a match the motion
+        # prior had kept near the estimate then narrowed it again (mrb-06).
+        uncertain = (
+            self.variance_xy > s.snap_xy**2 or self.variance_yaw > math.radians(s.snap_yaw) ** 2
+        )
+        if self._applied and still and not uncertain:
             return  # it has not moved since the last correction: nothing new
         self._applied = True
         self._travelled = self._turned = 0.0
@@ -492,7 +557,10 @@ class DepthScanLocaliser:
             # next search must not be narrowed past it.
             self.variance_xy = max(self.variance_xy, (step - s.max_step_xy) ** 2)
         cap = math.radians(s.max_step_yaw)
-        turn = max(-cap, min(cap, w_yaw * wrap_angle(there.yaw - here.yaw)))
+        wanted = w_yaw * wrap_angle(there.yaw - here.yaw)
+        turn = max(-cap, min(cap, wanted))
+        # As for the position: what the cap left is still uncertain.
+        self.variance_yaw = max(self.variance_yaw, (abs(wanted) - abs(turn)) ** 2)
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
         self.correction = moved.compose(_inverse(match.odometry))
 
