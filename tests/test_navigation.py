@@ -947,12 +947,7 @@ def test_a_yaw_error_from_panoramic_turns_without_a_match_is_corrected_after(hal
     for k in range(1, 5):  # then looking round a little, the wall, sofa and cabinet in view
         true = Pose2D(start.x, start.y, start.yaw + math.radians(7.0 * k))
         odometry = Pose2D(start.x, start.y, true.yaw + 1.02 * 4 * math.pi + math.radians(0.14 * k))
-        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
-        scan = _to_base(
-            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
-        )
-        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
-                                    localiser.search_settings()))  # fmt: skip
+        localiser.accept(_scan_match(hall, localiser, true, odometry))
     estimate = localiser.correction.compose(odometry)
     assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
 
@@ -973,12 +968,7 @@ def test_a_heading_10_degrees_off_while_believed_is_found_where_the_scan_alone_f
     for k in range(1, 21):
         true = Pose2D(start.x, start.y, start.yaw + math.radians(turning * k))
         odometry = Pose2D(start.x, start.y, true.yaw + off)
-        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
-        scan = _to_base(
-            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
-        )
-        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
-                                    localiser.search_settings()))  # fmt: skip
+        localiser.accept(_scan_match(hall, localiser, true, odometry))
     estimate = localiser.correction.compose(odometry)
     assert abs(math.degrees(wrap_angle(estimate.yaw - true.yaw))) < 2.0, estimate
     assert estimate.distance_to(true) < 0.1, estimate
@@ -997,12 +987,7 @@ def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hal
     for k in range(1, 41):  # 0.05 m a frame, at 5 Hz
         true = Pose2D(start.x + 0.05 * k, start.y, 0.0)
         odometry = Pose2D(true.x - slip, true.y, 0.0)
-        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
-        scan = _to_base(
-            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
-        )
-        localiser.accept(match_scan(localiser.field, scan, odometry, localiser.correction,
-                                    localiser.search_settings()))  # fmt: skip
+        localiser.accept(_scan_match(hall, localiser, true, odometry))
     estimate = localiser.correction.compose(odometry)
     assert estimate.distance_to(true) < 0.1, (estimate, true)
 
@@ -1025,12 +1010,7 @@ def test_an_estimate_further_off_than_it_believes_is_corrected_where_the_scan_fi
     for k in range(1, 41):  # 0.03 m a frame
         true = Pose2D(start.x + 0.03 * k * ahead[0], start.y + 0.03 * k * ahead[1], start.yaw)
         odometry = Pose2D(true.x - slip * ahead[0], true.y - slip * ahead[1], start.yaw)
-        sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
-        scan = _to_base(
-            depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true
-        )
-        match = match_scan(localiser.field, scan, odometry, localiser.correction,
-                           localiser.search_settings())  # fmt: skip
+        match = _scan_match(hall, localiser, true, odometry)
         lost += match.predicted_quality < LOST_FIT
         localiser.accept(match)
     assert lost <= 2  # the prediction fits fairly: a lost estimate's widening is not it
@@ -1162,6 +1142,16 @@ def _matched(world, true: Pose2D, believed: Pose2D):
     )  # the first match of a mission: no motion prior yet
     localiser.accept(match)
     return localiser, match
+
+
+def _scan_match(world, localiser: DepthScanLocaliser, true: Pose2D, odometry: Pose2D):
+    """The match of the scan a robot at `true` takes, its odometry reading `odometry`, as
+    the live sensing makes it (searched with the localiser's own settings)."""
+    sim = Simulator(world, start=true, robot=RobotSpec(radius=0.3))
+    scan = _to_base(depth_points(sim.camera.capture_depth(4), true, band=(0.08, 1.2)).scan, true)
+    return match_scan(
+        localiser.field, scan, odometry, localiser.correction, localiser.search_settings()
+    )
 
 
 def _level_frame(depth: np.ndarray) -> RGBDFrame:
