@@ -1,6 +1,8 @@
 """People walking through the simulated building: cylinders that go between random free
 points at walking speed, pause, and go on. They do not steer around the robot; like a
-person who finds something in the way, one waits while the robot blocks its next step.
+person who finds something in the way, one waits while the robot blocks its next step, and
+after a moment walks on round it, keeping their personal space, or somewhere it does not
+block.
 
 SIMULATION: their true positions are for rendering, collisions and scoring only.
 """
@@ -13,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from nava3_bt.frames import Pose2D
+from nava3_bt.mapping.grid import OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.conditions import PeopleCondition
 
@@ -30,6 +33,11 @@ class Person:
     path: list[tuple[float, float]] = field(default_factory=list)
     pause_left: float = 0.0
     waited: float = 0.0  # s spent waiting for the robot to get out of the way
+    # Where the robot stood when they gave up waiting for it (x, y, m kept from its centre):
+    # their next leg goes round it. Without it, one in a door the robot stood before picked
+    # new legs at random, nearly all out through the door past the robot, and the two
+    # waited for each other for 40 s (mra-06, realistic-navigation).
+    round_robot: tuple[float, float, float] | None = None
 
 
 class Crowd:
@@ -86,6 +94,7 @@ class Crowd:
                 person.waited += dt
                 if person.waited >= PATIENCE:
                     person.waited, person.path = 0.0, []
+                    person.round_robot = (robot.x, robot.y, robot_radius + WAIT_MARGIN)
                 continue
             person.waited = 0.0
             person.x, person.y = nx, ny
@@ -98,16 +107,27 @@ class Crowd:
         return math.hypot(person.x - robot.x, person.y - robot.y) - person.radius - robot_radius
 
     def _new_leg(self, person: Person) -> None:
+        planner = self.planner if person.round_robot is None else self._round(person.round_robot)
         for _ in range(5):
             goal = self._free_point(None)
             if goal is None:
                 return
-            path = self.planner.plan((person.x, person.y), goal)
+            path = planner.plan((person.x, person.y), goal)
             if path and len(path) > 1:
                 person.path = [tuple(p) for p in path[1:]]
                 person.speed = self.condition.speed.draw(self.rng)
+                person.round_robot = None
                 return
         person.pause_left = 1.0  # boxed in for now: try again in a second
+
+    def _round(self, disc: tuple[float, float, float]) -> GridPlanner:
+        """A planner on the floor with the disc (x, y, radius) blocked."""
+        grid = self.planner.grid
+        x, y, radius = disc
+        xs, ys = grid.frame.cell_centers()
+        data = grid.data.copy()
+        data[np.hypot(xs - x, ys - y) <= radius] = OCCUPIED
+        return GridPlanner(OccupancyGrid(data=data, frame=grid.frame), self.planner.settings)
 
     def _free_point(
         self, keep_away: tuple[float, float, float] | None

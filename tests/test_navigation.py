@@ -334,6 +334,32 @@ def _scripted_crowd(
     return crowd
 
 
+def test_a_person_the_robot_stands_in_the_way_of_walks_round_it_after_a_moment(hall) -> None:
+    """A simulated person whose way the robot blocks waits a moment, then walks round it,
+    keeping their personal space, to where they were going. Before, they planned their next
+    leg on the floor as if the robot were not there: one in a door the robot stood before
+    went on picking legs out through it, and the two waited for each other for 40 s
+    (mra-06, realistic-navigation)."""
+    from nava3_bt.sim_stubs.people import WAIT_MARGIN
+
+    goal = (7.0, 2.0)
+    person = Person(x=1.5, y=2.0, radius=0.225, height=1.7, speed=0.8, path=[goal])
+    crowd = Crowd(
+        planner_grid=build_map(hall).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(1e9, 1e9)),
+        rng=np.random.default_rng(0),
+    )
+    crowd.people.append(person)
+    crowd._free_point = lambda keep_away: goal  # every new leg to the same place
+    robot = Pose2D(4.0, 2.0, 0.0)  # standing on the person's way, in the middle of the hall
+    closest = math.inf
+    for _ in range(int(30.0 / 0.05)):
+        assert not crowd.step(0.05, robot, 0.3)
+        closest = min(closest, math.hypot(person.x - robot.x, person.y - robot.y))
+    assert math.dist((person.x, person.y), goal) < 0.1, (person.x, person.y)
+    assert closest - person.radius - 0.3 > 0.5 * WAIT_MARGIN
+
+
 def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
     # One person walks across the robot's way, from the south wall to the north one.
     person = Person(x=4.0, y=0.6, radius=0.225, height=1.7, speed=0.6, path=[(4.0, 3.3)])
