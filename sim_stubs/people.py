@@ -1,8 +1,8 @@
 """People walking through the simulated building: cylinders that go between random free
-points at walking speed, pause, and go on. They do not steer around the robot; like a
-person who finds something in the way, one waits while the robot blocks its next step, and
-after a moment walks on round it, keeping their personal space, or somewhere it does not
-block.
+points at walking speed, pause, and go on. Walking a leg they do not steer around the
+robot; like a person who finds something in the way, one waits while the robot blocks
+their next step, and after a moment takes a new leg round it, keeping their personal
+space, or to somewhere it does not block.
 
 SIMULATION: their true positions are for rendering, collisions and scoring only.
 """
@@ -118,7 +118,10 @@ class Crowd:
                 person.speed = self.condition.speed.draw(self.rng)
                 person.round_robot = None
                 return
-        person.pause_left = 1.0  # boxed in for now: try again in a second
+        # Boxed in for now: try again in a second, round the robot only if they wait for it
+        # again (it may have moved on).
+        person.round_robot = None
+        person.pause_left = 1.0
 
     def _round(self, disc: tuple[float, float, float]) -> GridPlanner:
         """A planner on the floor with the disc (x, y, radius) blocked."""

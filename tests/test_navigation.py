@@ -357,7 +357,7 @@ def test_a_person_the_robot_stands_in_the_way_of_walks_round_it_after_a_moment(h
         assert not crowd.step(0.05, robot, 0.3)
         closest = min(closest, math.hypot(person.x - robot.x, person.y - robot.y))
     assert math.dist((person.x, person.y), goal) < 0.1, (person.x, person.y)
-    assert closest - person.radius - 0.3 > 0.5 * WAIT_MARGIN
+    assert closest - person.radius - 0.3 >= WAIT_MARGIN - 0.01  # their personal space kept
 
 
 def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import py_trees
+from scipy import ndimage
 
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
@@ -65,12 +66,15 @@ ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this 
 # planned through doors).
 UNMAPPED_MARGIN = 0.05
 # A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
-# cell is grown by half a cell (`_square_distances`). A mark by a mapped obstacle (its face,
-# half of whose points fall in the free cell beyond it) counts this much farther: grown like
-# a mapped cell, it lay 0.05 m nearer than the face the planner kept 0.4 m from, and a path
-# between a counter and a wall, planned 0.4 m from both, passed 0.35 m from their marks,
-# which the arcs refused (the robot turned on the spot there for 40 s, then gave the goal up).
-MARK_IN_CELL = 0.5
+# cell is grown by half a cell (`_square_distances`). A mark on a mapped obstacle's face (in
+# a cell touching one of its cells: half of a face's points fall in the free cell beyond
+# it) counts as its bare cell, this many cells farther: grown like a mapped cell, it lay
+# 0.05 m nearer than the face the planner kept 0.4 m from, and a path between a counter and
+# a wall, planned 0.4 m from both, passed 0.35 m from their marks, which the arcs refused
+# (the robot turned on the spot there for 40 s, then gave the goal up). Marks further out
+# by the map (furniture moved a few centimetres: a chair moved 7 cm was touched, tea-09)
+# stay grown.
+MARK_IN_CELL = 0.5  # cells
 ARC_STEP = 0.1  # s between the poses checked along it
 ARC_HORIZON = 3.0  # s: the longest an arc is followed while the base's velocity ramps
 REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
@@ -144,6 +148,8 @@ class PathDrive:
         self._velocity = (0.0, 0.0)  # (linear, angular) measured between the last two polls
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
+        # The mapped cells and those touching them: where a mark is the map's own face.
+        self._faces = ndimage.binary_dilation(self._mapped, structure=np.ones((3, 3), bool))
         self._speed = 0.0
         self._forget_checks()
         self.base = base
@@ -386,7 +392,8 @@ class PathDrive:
         the follower steers anew every tick, and a constant arc carried farther curls into
         walls it never drives to. An arc may not come nearer a mapped obstacle or a live
         mark (those by the map's obstacles included; those away from it count
-        UNMAPPED_MARGIN nearer) than `_arc_limit`."""
+        UNMAPPED_MARGIN nearer, those on a mapped face as their bare cells) than
+        `_arc_limit`."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
         arc = self._arc(pose, linear, angular, length)
         return float(_square_distances(arc, *solids, self._cell).min())
@@ -428,7 +435,7 @@ class PathDrive:
         """Centres (N, 2) of the cells an arc from `pose` could come near, the map's
         non-free cells and the live marks (by the map's obstacles too), read once; and how
         much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map, half a
-        cell less for one by it (MARK_IN_CELL)."""
+        cell less for one on a mapped obstacle's face (MARK_IN_CELL)."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
@@ -447,9 +454,11 @@ class PathDrive:
             return mapped, np.zeros(len(mapped))
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
         unmapped = self.layer.away_from_map(marks)
-        by_map = -MARK_IN_CELL * self._cell
+        rr = np.clip(((marks[:, 1] - f.origin_y) / f.resolution).astype(int), 0, f.height - 1)
+        cc = np.clip(((marks[:, 0] - f.origin_x) / f.resolution).astype(int), 0, f.width - 1)
+        face_farther = np.where(self._faces[rr, cc], -MARK_IN_CELL * self._cell, 0.0)
         nearer = np.concatenate(
-            [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, by_map)]
+            [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, face_farther)]
         )
         return np.concatenate([mapped, marks]), nearer
 

@@ -46,14 +46,14 @@ PEAK_GAIN = 0.1
 PEAK_OFFSET = 0.15  # m: one and a half of the wide search's steps
 # The same in heading alone, among the wide search's candidates within PEAK_OFFSET of the
 # prediction (a corridor's repeats along it do not hide a heading off): the scan alone fits
-# this much better at a heading this far off the one taken, and no other heading there fits
-# about as well. Stricter than the position's: moved chairs fit a few degrees off as well as
-# the map does (a looser rule, 0.1 and 3 degrees, lost 6 of 31 episodes, b64). Without it,
+# this much better at a heading further off the one taken than twice the estimate's own
+# heading spread (at least a search step), and no other heading there fits about as well.
+# Stricter in fit than the position's: moved chairs fit a few degrees off as well as the
+# map does (at 0.1 of the points, tried in b64, 6 of 31 episodes were lost). Without it,
 # look rounds at a 4.8 % angular scale error left the estimate 10 degrees off while the scan
 # alone fitted 0.3-0.5 more of its points a degree from the truth, match after match, until
 # the next look round put it 26 degrees off and it was lost (mrb-06, realistic-navigation).
 PEAK_TURN_GAIN = 0.3
-PEAK_TURN = 5.0  # degrees: two and a half of the wide search's steps
 
 
 @dataclass(frozen=True)
@@ -355,6 +355,7 @@ class DepthScanLocaliser:
         self._agreeing = 0
         self._peak_pending: Pose2D | None = None  # a better fit the prior kept out (ditto)
         self._peak_agreeing = 0
+        self._peak_turned = False  # whether that fit was the heading's alone
         self._applied = False  # whether any match has been applied
         # Odometry travel since the last applied match, summed match to match (at 5 Hz no
         # step wraps): the net change since then reads two whole panoramic turns as none.
@@ -437,23 +438,25 @@ class DepthScanLocaliser:
         still needs a clearly better fit and three agreeing matches. Likewise the heading
         alone (`_prior_turned`); `heading_only`: that rule only (an unaccepted match)."""
         if self._prior_chose(match) and not heading_only:
-            peak = match.peak_correction
+            peak, turned = match.peak_correction, False
         elif self._prior_turned(match):
-            peak = match.turn_correction
+            peak, turned = match.turn_correction, True
         else:
             self._peak_pending, self._peak_agreeing = None, 0
             return False
         there = peak.compose(match.odometry)
-        agrees = self._peak_pending is not None and _agree(
-            self._peak_pending.compose(match.odometry), there
+        agrees = (
+            self._peak_pending is not None
+            and self._peak_turned == turned
+            and _agree(self._peak_pending.compose(match.odometry), there)
         )
         self._peak_agreeing = self._peak_agreeing + 1 if agrees else 1
-        self._peak_pending = peak
+        self._peak_pending, self._peak_turned = peak, turned
         if self._peak_agreeing < self.settings.snap_agreement:
             return False  # applied as usual meanwhile
         self._peak_pending, self._peak_agreeing = None, 0
         # Twice the offset: as wide as the offset itself, the prior still outweighed it.
-        if peak is match.peak_correction:
+        if not turned:
             wide = (2.0 * match.peak_offset) ** 2
             self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
             return True
@@ -478,10 +481,10 @@ class DepthScanLocaliser:
         # Unaccepted too, in heading: a prediction 10 degrees off fits too few points to be
         # accepted, and the match the prior keeps by it no better (for the position, a scan
         # that fits that badly widens the search already: LOST_FIT).
-        heading = not match.accepted and self._prior_turned(match)
+        turned_unaccepted = not match.accepted and self._prior_turned(match)
         if (
             self._applied
-            and (match.accepted or heading)
+            and (match.accepted or turned_unaccepted)
             and self._widened(match, heading_only=not match.accepted)
         ):
             return
