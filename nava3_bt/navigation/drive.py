@@ -12,7 +12,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import py_trees
-from scipy import ndimage
 
 from nava3_bt.clock import Clock
 from nava3_bt.drivers.base import Base, NavigatingBase, NavigationState
@@ -148,8 +147,6 @@ class PathDrive:
         self._velocity = (0.0, 0.0)  # (linear, angular) measured between the last two polls
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
-        # The mapped cells and those touching them: where a mark is the map's own face.
-        self._faces = ndimage.binary_dilation(self._mapped, structure=np.ones((3, 3), bool))
         self._speed = 0.0
         self._forget_checks()
         self.base = base
@@ -454,9 +451,7 @@ class PathDrive:
             return mapped, np.zeros(len(mapped))
         marks = self.layer.marks_near(pose.x, pose.y, reach, now, near_map=True)
         unmapped = self.layer.away_from_map(marks)
-        rr = np.clip(((marks[:, 1] - f.origin_y) / f.resolution).astype(int), 0, f.height - 1)
-        cc = np.clip(((marks[:, 0] - f.origin_x) / f.resolution).astype(int), 0, f.width - 1)
-        face_farther = np.where(self._faces[rr, cc], -MARK_IN_CELL * self._cell, 0.0)
+        face_farther = np.where(self.layer.on_face(marks), -MARK_IN_CELL * self._cell, 0.0)
         nearer = np.concatenate(
             [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, face_farther)]
         )

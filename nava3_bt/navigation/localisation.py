@@ -427,7 +427,16 @@ class DepthScanLocaliser:
         )
         return match.turn_gain >= PEAK_TURN_GAIN and match.turn_offset > least
 
-    def _widened(self, match: Match, *, heading_only: bool = False) -> bool:
+    def _widening(self, match: Match) -> str | None:
+        """Which fit elsewhere would widen the search: "position" (`_prior_chose`, an
+        accepted match only), "heading" (`_prior_turned`, accepted or not), or None."""
+        if match.accepted and self._prior_chose(match):
+            return "position"
+        if self._prior_turned(match):
+            return "heading"
+        return None
+
+    def _widened(self, match: Match, widening: str | None) -> bool:
         """Widen the search where the scan alone fits clearly better elsewhere: the
         estimate is further off than it believes. Odometry's scale error grows with the
         distance, not its root: 4 % put it 0.7 m off along a 15 m corridor while it believed
@@ -436,32 +445,30 @@ class DepthScanLocaliser:
         close by, turning with the heading 4 degrees off, fitted better 0.3 m off, and
         widened at once, the next matches took it (mra-07). A large correction found so
         still needs a clearly better fit and three agreeing matches. Likewise the heading
-        alone (`_prior_turned`); `heading_only`: that rule only (an unaccepted match)."""
-        if self._prior_chose(match) and not heading_only:
-            peak, turned = match.peak_correction, False
-        elif self._prior_turned(match):
-            peak, turned = match.turn_correction, True
-        else:
+        alone; `widening` is `_widening(match)`."""
+        if widening is None:
             self._peak_pending, self._peak_agreeing = None, 0
             return False
+        heading = widening == "heading"
+        peak = match.turn_correction if heading else match.peak_correction
         there = peak.compose(match.odometry)
         agrees = (
             self._peak_pending is not None
-            and self._peak_turned == turned
+            and self._peak_turned == heading
             and _agree(self._peak_pending.compose(match.odometry), there)
         )
         self._peak_agreeing = self._peak_agreeing + 1 if agrees else 1
-        self._peak_pending, self._peak_turned = peak, turned
+        self._peak_pending, self._peak_turned = peak, heading
         if self._peak_agreeing < self.settings.snap_agreement:
             return False  # applied as usual meanwhile
         self._peak_pending, self._peak_agreeing = None, 0
         # Twice the offset: as wide as the offset itself, the prior still outweighed it.
-        if not turned:
+        if not heading:
             wide = (2.0 * match.peak_offset) ** 2
             self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
             return True
-        turned = (2.0 * match.turn_offset) ** 2
-        self.variance_yaw = min(math.radians(UNKNOWN_YAW) ** 2, max(self.variance_yaw, turned))
+        wide_yaw = (2.0 * match.turn_offset) ** 2
+        self.variance_yaw = min(math.radians(UNKNOWN_YAW) ** 2, max(self.variance_yaw, wide_yaw))
         # A heading that far off has put the position off on the way: it is widened to the
         # offsets the heading's rule looked within.
         wide = (2.0 * PEAK_OFFSET) ** 2
@@ -481,11 +488,11 @@ class DepthScanLocaliser:
         # Unaccepted too, in heading: a prediction 10 degrees off fits too few points to be
         # accepted, and the match the prior keeps by it no better (for the position, a scan
         # that fits that badly widens the search already: LOST_FIT).
-        turned_unaccepted = not match.accepted and self._prior_turned(match)
+        widening = self._widening(match)
         if (
             self._applied
-            and (match.accepted or turned_unaccepted)
-            and self._widened(match, heading_only=not match.accepted)
+            and (match.accepted or widening == "heading")
+            and self._widened(match, widening)
         ):
             return
         if not match.accepted:

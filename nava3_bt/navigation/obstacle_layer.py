@@ -104,6 +104,9 @@ class ObstacleLayer:
         # the prior map has it already, and counting it twice would narrow every door.
         grow = max(1, round(PRIOR_MARGIN / self.frame.resolution))
         self.near_prior = ndimage.binary_dilation(prior.data == OCCUPIED, iterations=grow)
+        # The map's non-free cells and those touching them: a mark there is the map's own
+        # face, seen inside the cell beside it (`on_face`).
+        self._faces = ndimage.binary_dilation(prior.data != FREE, structure=np.ones((3, 3), bool))
 
     def update(self, points: DepthPoints, now: float) -> None:
         self.swap(self.updated(points, now))
@@ -442,6 +445,14 @@ class ObstacleLayer:
         away = np.ones(len(points), dtype=bool)  # off the grid: nothing of the map is there
         away[inside] = ~self.near_prior[rows, cols]
         return away
+
+    def on_face(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point (N, 2) lies in a non-free cell of the map or one touching it:
+        a mark there is where depth saw the map's own face."""
+        rows, cols, inside = self._cells_in_grid(points[:, 0], points[:, 1])
+        face = np.zeros(len(points), dtype=bool)
+        face[inside] = self._faces[rows, cols]
+        return face
 
     def unlooked(self, x: float, y: float, radius: float, now: float, within: float) -> np.ndarray:
         """Centres (N, 2) of the free cells within `radius` of (x, y) that no ray has passed
