@@ -1000,6 +1000,48 @@ def test_a_heading_10_degrees_off_while_believed_is_found_where_the_scan_alone_f
     assert estimate.distance_to(true) < 0.1, estimate
 
 
+def test_odometry_that_over_reads_its_turning_is_learnt_and_a_blind_turn_stays_true(
+    hall,
+) -> None:
+    """Odometry reading 5 % more turning than the base turned (a track width off): two look
+    rounds, matched as they go, teach the localiser the error; a third with nothing to match
+    (the view blocked) then ends within 3 degrees. Without it the blind turn ends 20 degrees
+    off (harsh's 4 % errors lost the estimate; mrb-06 built 10 degrees up at 4.8 %)."""
+    start = Pose2D(6.5, 1.8, math.radians(150))  # facing the sofa, the cabinet and the wall
+    localiser, first = _matched(hall, start, start)
+    assert first.accepted
+
+    def odometry_at(k: int) -> Pose2D:
+        return Pose2D(start.x, start.y, wrap_angle(start.yaw + 1.05 * math.radians(12.0 * k)))
+
+    for k in range(1, 61):  # two turns, 12 degrees a frame
+        true = Pose2D(start.x, start.y, start.yaw + math.radians(12.0 * k))
+        localiser.accept(_scan_match(hall, localiser, true, odometry_at(k)))
+    assert abs(localiser.turn_scale.error - 0.05) < 0.01, localiser.turn_scale.error
+    for k in range(61, 91):  # a third, nothing in view to match
+        localiser.accept(match_scan(localiser.field, np.zeros((0, 2)), odometry_at(k),
+                                    localiser.correction, localiser.search_settings()))  # fmt: skip
+    estimate = localiser.correction.compose(odometry_at(90))
+    true_yaw = start.yaw + math.radians(12.0 * 90)
+    assert abs(math.degrees(wrap_angle(estimate.yaw - true_yaw))) < 3.0, estimate
+
+
+def test_odometry_that_over_reads_its_travel_is_learnt_from_the_corrections(hall) -> None:
+    """Odometry reading 5 % more travel than the base drove (a wheel's radius off): back and
+    forth along the hall, matched as it goes, the localiser learns the error and the
+    prediction it searches round drifts less."""
+    true = odometry = Pose2D(2.0, 2.0, 0.0)
+    localiser, first = _matched(hall, true, true)
+    assert first.accepted
+    for _ in range(4):  # 3 m legs, 0.2 m a frame, turning round in 30 degree frames
+        for distance, turn in [(0.2, 0.0)] * 15 + [(0.0, math.radians(30.0))] * 6:
+            true = true.compose(Pose2D(distance, 0.0, turn))
+            odometry = odometry.compose(Pose2D(1.05 * distance, 0.0, turn))
+            localiser.accept(_scan_match(hall, localiser, true, odometry))
+    assert abs(localiser.travel_scale.error - 0.05) < 0.015, localiser.travel_scale.error
+    assert abs(localiser.turn_scale.error) < 0.005, localiser.turn_scale.error
+
+
 def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hall) -> None:
     """Localised, then a slip: odometry is 0.45 m off along the robot's way while the
     estimate is believed to a few centimetres. The scans lie badly on the map at the

@@ -54,6 +54,18 @@ PEAK_OFFSET = 0.15  # m: one and a half of the wide search's steps
 # alone fitted 0.3-0.5 more of its points a degree from the truth, match after match, until
 # the next look round put it 26 degrees off and it was lost (mrb-06, realistic-navigation).
 PEAK_TURN_GAIN = 0.3
+# Odometry's scale errors, learnt from the corrections (`OdometryScale`): what the
+# corrections take off after the first fix (blends and relocalisations), the heading
+# against odometry's signed turning and the position along the robot's heading against
+# its signed travel, is a line whose slope is the error (ridge least squares towards none,
+# with forgetting). The prediction moves by odometry's motion less that share, so look
+# rounds at a 4 % angular error stop building up 14 degrees a turn between matches (harsh;
+# mrb-06 under realistic-navigation at 4.8 %). One sample per 30 degrees turned or 0.5 m
+# travelled, so a robot standing adds none; the ridge is (a sample's noise, 2 degrees or
+# 5 cm / the error's prior spread, 3 %) squared; at most 10 % either way.
+SCALE_PRIOR = 0.03
+SCALE_FORGET = 0.99  # per sample: about eight panoramic turns, or 50 m, remembered
+MAX_SCALE = 0.1
 
 
 @dataclass(frozen=True)
@@ -340,6 +352,44 @@ class OdometryLocaliser:
         self.last = match
 
 
+class OdometryScale:
+    """One of odometry's scale errors (it reads (1 + error) x the true motion), the slope
+    of the corrections taken against the signed motion odometry read (SCALE_PRIOR ..)."""
+
+    def __init__(self, *, name: str, sample: float, noise: float) -> None:
+        self.name = name
+        self.error = 0.0
+        self._sample = sample  # signed motion between samples (rad or m)
+        self._ridge = (noise / SCALE_PRIOR) ** 2
+        self._motion = 0.0  # signed odometry motion, summed
+        self._taken = 0.0  # what the corrections took off, summed
+        self._sampled_at = 0.0  # the motion at the last sample
+        self._sums = np.zeros(5)  # weight, motion, taken, motion^2, motion x taken
+
+    @property
+    def share(self) -> float:
+        """The share of odometry's motion it adds: e / (1 + e)."""
+        return self.error / (1.0 + self.error)
+
+    def moved(self, signed: float) -> None:
+        self._motion += signed
+
+    def corrected(self, taken: float) -> None:
+        """The corrections moved the estimate by `taken`: sample it once odometry has moved
+        one sample's worth since the last."""
+        self._taken += taken
+        if abs(self._motion - self._sampled_at) < self._sample:
+            return
+        self._sampled_at = m = self._motion
+        c = self._taken
+        self._sums = SCALE_FORGET * self._sums + np.array([1.0, m, c, m * m, m * c])
+        w, sm, sc, smm, smc = self._sums
+        slope = (smc - sm * sc / w) / (smm - sm * sm / w + self._ridge)
+        # The corrections take off what odometry added, the share e / (1 + e) of its motion.
+        share = max(-MAX_SCALE, min(MAX_SCALE, -slope))
+        self.error = share / (1.0 - share)
+
+
 class DepthScanLocaliser:
     name = "depth-scan"
 
@@ -366,6 +416,10 @@ class DepthScanLocaliser:
         # count in full; it grows with the odometry travelled and shrinks at each match.
         self.variance_xy = UNKNOWN_XY**2
         self.variance_yaw = math.radians(UNKNOWN_YAW) ** 2
+        self.turn_scale = OdometryScale(
+            name="turn", sample=math.radians(30.0), noise=math.radians(2.0)
+        )
+        self.travel_scale = OdometryScale(name="travel", sample=0.5, noise=0.05)
 
     @property
     def _match_variances(self) -> tuple[float, float]:
@@ -395,7 +449,25 @@ class DepthScanLocaliser:
             return
         s = self.settings
         travelled = last.distance_to(odometry)
-        turned = abs(wrap_angle(odometry.yaw - last.yaw))
+        signed = wrap_angle(odometry.yaw - last.yaw)
+        turned = abs(signed)
+        if self._applied:
+            # Moved by what odometry read less its learnt scale errors, about where the
+            # robot is (the correction is map <- odom: about its origin a degree is a metre
+            # at 60 m).
+            step = _inverse(last).compose(odometry)  # in the robot's frame at `last`
+            here = self.correction.compose(odometry)
+            heading = self.correction.yaw + last.yaw  # of that frame, in the map
+            less = self.travel_scale.share
+            dx, dy = step.x * less, step.y * less
+            cos_h, sin_h = math.cos(heading), math.sin(heading)
+            self.correction = Pose2D(
+                here.x - (cos_h * dx - sin_h * dy),
+                here.y - (sin_h * dx + cos_h * dy),
+                wrap_angle(here.yaw - signed * self.turn_scale.share),
+            ).compose(_inverse(odometry))
+            self.turn_scale.moved(signed)
+            self.travel_scale.moved(step.x)
         if travelled < STILL_XY and turned < math.radians(STILL_YAW):
             return  # a base standing still whose odometry jitters has not moved
         self._travelled += travelled
@@ -481,6 +553,18 @@ class DepthScanLocaliser:
 
     def accept(self, match: Match) -> None:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
+        applied = self._applied
+        before = self.correction.compose(match.odometry)
+        self._accept(match)
+        if applied:  # the first fix is where the robot started, not odometry's error
+            after = self.correction.compose(match.odometry)
+            self.turn_scale.corrected(wrap_angle(after.yaw - before.yaw))
+            along = (after.x - before.x) * math.cos(after.yaw) + (after.y - before.y) * math.sin(
+                after.yaw
+            )
+            self.travel_scale.corrected(along)
+
+    def _accept(self, match: Match) -> None:
         self.matches += 1
         self.last = match
         self._predict(match.odometry)
