@@ -1026,22 +1026,6 @@ def test_odometry_that_over_reads_its_turning_is_learnt_and_a_blind_turn_stays_t
     assert abs(math.degrees(wrap_angle(estimate.yaw - true_yaw))) < 3.0, estimate
 
 
-def test_odometry_that_over_reads_its_travel_is_learnt_from_the_corrections(hall) -> None:
-    """Odometry reading 5 % more travel than the base drove (a wheel's radius off): back and
-    forth along the hall, matched as it goes, the localiser learns the error and the
-    prediction it searches round drifts less."""
-    true = odometry = Pose2D(2.0, 2.0, 0.0)
-    localiser, first = _matched(hall, true, true)
-    assert first.accepted
-    for _ in range(4):  # 3 m legs, 0.2 m a frame, turning round in 30 degree frames
-        for distance, turn in [(0.2, 0.0)] * 15 + [(0.0, math.radians(30.0))] * 6:
-            true = true.compose(Pose2D(distance, 0.0, turn))
-            odometry = odometry.compose(Pose2D(1.05 * distance, 0.0, turn))
-            localiser.accept(_scan_match(hall, localiser, true, odometry))
-    assert abs(localiser.travel_scale.error - 0.05) < 0.015, localiser.travel_scale.error
-    assert abs(localiser.turn_scale.error) < 0.005, localiser.turn_scale.error
-
-
 def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hall) -> None:
     """Localised, then a slip: odometry is 0.45 m off along the robot's way while the
     estimate is believed to a few centimetres. The scans lie badly on the map at the

@@ -302,11 +302,8 @@ class Mission(abc.ABC):
             ],
             "matches": getattr(localiser, "matches", 0),
             "accepted": getattr(localiser, "accepted", 0),
-            # Odometry's learnt scale errors (depth-scan only): turning, then travel.
-            "scale_errors": [
-                round(localiser.turn_scale.error, 4),
-                round(localiser.travel_scale.error, 4),
-            ]
+            # Odometry's learnt angular scale error (depth-scan only).
+            "turn_scale_error": round(localiser.turn_scale.error, 4)
             if hasattr(localiser, "turn_scale")
             else None,
             "last_match": None

@@ -54,18 +54,21 @@ PEAK_OFFSET = 0.15  # m: one and a half of the wide search's steps
 # alone fitted 0.3-0.5 more of its points a degree from the truth, match after match, until
 # the next look round put it 26 degrees off and it was lost (mrb-06, realistic-navigation).
 PEAK_TURN_GAIN = 0.3
-# Odometry's scale errors, learnt from the corrections (`OdometryScale`): what the
-# corrections take off after the first fix (blends and relocalisations), the heading
-# against odometry's signed turning and the position along the robot's heading against
-# its signed travel, is a line whose slope is the error (ridge least squares towards none,
-# with forgetting). The prediction moves by odometry's motion less that share, so look
-# rounds at a 4 % angular error stop building up 14 degrees a turn between matches (harsh;
-# mrb-06 under realistic-navigation at 4.8 %). One sample per 30 degrees turned or 0.5 m
-# travelled, so a robot standing adds none; the ridge is (a sample's noise, 2 degrees or
-# 5 cm / the error's prior spread, 3 %) squared; at most 10 % either way.
-SCALE_PRIOR = 0.03
-SCALE_FORGET = 0.99  # per sample: about eight panoramic turns, or 50 m, remembered
-MAX_SCALE = 0.1
+# Odometry's angular scale error, learnt from the corrections (`TurnScale`): all the heading
+# the corrections take off after the first fix (blends and relocalisations), against
+# odometry's signed turning, is a line whose slope is the error (ridge least squares towards
+# none, with forgetting). The prediction turns by odometry's turn less that share, so look
+# rounds at a 4 % error stop building up 14 degrees a turn between matches (harsh; mrb-06
+# under realistic-navigation at 4.8 %). One sample per TURN_SAMPLE of signed turning, so a
+# robot standing or driving straight adds none; TURN_RIDGE is (a sample's heading noise,
+# 2 degrees / the error's prior spread, 3 %) squared; at most MAX_TURN_SCALE either way. The
+# same for the travel was tried and not kept: along a corridor the way along is not
+# observed, and slips and moved furniture are taken off along it too (3 harsh episodes:
+# learnt 2-4 points off the truth, as often of the wrong sign).
+TURN_SAMPLE = math.radians(30.0)
+TURN_RIDGE = (math.radians(2.0) / 0.03) ** 2  # rad^2
+TURN_FORGET = 0.99  # per sample: about eight panoramic turns remembered
+MAX_TURN_SCALE = 0.1
 
 
 @dataclass(frozen=True)
@@ -352,41 +355,38 @@ class OdometryLocaliser:
         self.last = match
 
 
-class OdometryScale:
-    """One of odometry's scale errors (it reads (1 + error) x the true motion), the slope
-    of the corrections taken against the signed motion odometry read (SCALE_PRIOR ..)."""
+class TurnScale:
+    """Odometry's angular scale error (it turns (1 + error) x the true turn), the slope of
+    the heading the corrections take off against the signed turning (TURN_SAMPLE ..)."""
 
-    def __init__(self, *, name: str, sample: float, noise: float) -> None:
-        self.name = name
+    def __init__(self) -> None:
         self.error = 0.0
-        self._sample = sample  # signed motion between samples (rad or m)
-        self._ridge = (noise / SCALE_PRIOR) ** 2
-        self._motion = 0.0  # signed odometry motion, summed
-        self._taken = 0.0  # what the corrections took off, summed
-        self._sampled_at = 0.0  # the motion at the last sample
-        self._sums = np.zeros(5)  # weight, motion, taken, motion^2, motion x taken
+        self._turn = 0.0  # rad of signed odometry turning, summed
+        self._taken = 0.0  # rad of heading the corrections took off, summed
+        self._sampled_at = 0.0  # the turn at the last sample
+        self._sums = np.zeros(5)  # weight, turn, taken, turn^2, turn x taken
 
     @property
     def share(self) -> float:
-        """The share of odometry's motion it adds: e / (1 + e)."""
+        """The share of odometry's turn that it adds: e / (1 + e)."""
         return self.error / (1.0 + self.error)
 
-    def moved(self, signed: float) -> None:
-        self._motion += signed
+    def turned(self, signed: float) -> None:
+        self._turn += signed
 
     def corrected(self, taken: float) -> None:
-        """The corrections moved the estimate by `taken`: sample it once odometry has moved
-        one sample's worth since the last."""
+        """The corrections turned the estimate by `taken` (rad): sampled once odometry has
+        turned TURN_SAMPLE since the last sample."""
         self._taken += taken
-        if abs(self._motion - self._sampled_at) < self._sample:
+        if abs(self._turn - self._sampled_at) < TURN_SAMPLE:
             return
-        self._sampled_at = m = self._motion
+        self._sampled_at = t = self._turn
         c = self._taken
-        self._sums = SCALE_FORGET * self._sums + np.array([1.0, m, c, m * m, m * c])
-        w, sm, sc, smm, smc = self._sums
-        slope = (smc - sm * sc / w) / (smm - sm * sm / w + self._ridge)
-        # The corrections take off what odometry added, the share e / (1 + e) of its motion.
-        share = max(-MAX_SCALE, min(MAX_SCALE, -slope))
+        self._sums = TURN_FORGET * self._sums + np.array([1.0, t, c, t * t, t * c])
+        w, st, sc, stt, stc = self._sums
+        slope = (stc - st * sc / w) / (stt - st * st / w + TURN_RIDGE)
+        # The corrections take off what odometry added, the share e / (1 + e) of its turn.
+        share = max(-MAX_TURN_SCALE, min(MAX_TURN_SCALE, -slope))
         self.error = share / (1.0 - share)
 
 
@@ -416,10 +416,7 @@ class DepthScanLocaliser:
         # count in full; it grows with the odometry travelled and shrinks at each match.
         self.variance_xy = UNKNOWN_XY**2
         self.variance_yaw = math.radians(UNKNOWN_YAW) ** 2
-        self.turn_scale = OdometryScale(
-            name="turn", sample=math.radians(30.0), noise=math.radians(2.0)
-        )
-        self.travel_scale = OdometryScale(name="travel", sample=0.5, noise=0.05)
+        self.turn_scale = TurnScale()
 
     @property
     def _match_variances(self) -> tuple[float, float]:
@@ -452,22 +449,15 @@ class DepthScanLocaliser:
         signed = wrap_angle(odometry.yaw - last.yaw)
         turned = abs(signed)
         if self._applied:
-            # Moved by what odometry read less its learnt scale errors, about where the
+            # Turned by what odometry read less its learnt scale error, about where the
             # robot is (the correction is map <- odom: about its origin a degree is a metre
             # at 60 m).
-            step = _inverse(last).compose(odometry)  # in the robot's frame at `last`
             here = self.correction.compose(odometry)
-            heading = self.correction.yaw + last.yaw  # of that frame, in the map
-            less = self.travel_scale.share
-            dx, dy = step.x * less, step.y * less
-            cos_h, sin_h = math.cos(heading), math.sin(heading)
-            self.correction = Pose2D(
-                here.x - (cos_h * dx - sin_h * dy),
-                here.y - (sin_h * dx + cos_h * dy),
-                wrap_angle(here.yaw - signed * self.turn_scale.share),
-            ).compose(_inverse(odometry))
-            self.turn_scale.moved(signed)
-            self.travel_scale.moved(step.x)
+            turned_less = Pose2D(
+                here.x, here.y, wrap_angle(here.yaw - signed * self.turn_scale.share)
+            )
+            self.correction = turned_less.compose(_inverse(odometry))
+            self.turn_scale.turned(signed)
         if travelled < STILL_XY and turned < math.radians(STILL_YAW):
             return  # a base standing still whose odometry jitters has not moved
         self._travelled += travelled
@@ -559,10 +549,6 @@ class DepthScanLocaliser:
         if applied:  # the first fix is where the robot started, not odometry's error
             after = self.correction.compose(match.odometry)
             self.turn_scale.corrected(wrap_angle(after.yaw - before.yaw))
-            along = (after.x - before.x) * math.cos(after.yaw) + (after.y - before.y) * math.sin(
-                after.yaw
-            )
-            self.travel_scale.corrected(along)
 
     def _accept(self, match: Match) -> None:
         self.matches += 1
