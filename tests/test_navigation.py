@@ -1024,6 +1024,7 @@ def test_odometry_that_over_reads_its_turning_is_learnt_and_a_blind_turn_stays_t
     estimate = localiser.correction.compose(odometry_at(90))
     true_yaw = start.yaw + math.radians(12.0 * 90)
     assert abs(math.degrees(wrap_angle(estimate.yaw - true_yaw))) < 3.0, estimate
+    assert estimate.distance_to(start) < 0.1, estimate  # turned about the robot, not the origin
 
 
 def test_an_estimate_that_slipped_half_a_metre_while_believed_is_found_again(hall) -> None:

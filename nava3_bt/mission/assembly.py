@@ -303,7 +303,7 @@ class Mission(abc.ABC):
             "matches": getattr(localiser, "matches", 0),
             "accepted": getattr(localiser, "accepted", 0),
             # Odometry's learnt angular scale error (depth-scan only).
-            "turn_scale_error": round(localiser.turn_scale.error, 4)
+            "turn_scale_error": round(float(localiser.turn_scale.error), 4)
             if hasattr(localiser, "turn_scale")
             else None,
             "last_match": None

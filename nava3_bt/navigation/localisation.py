@@ -374,11 +374,12 @@ class TurnScale:
     def turned(self, signed: float) -> None:
         self._turn += signed
 
-    def corrected(self, taken: float) -> None:
+    def corrected(self, taken: float, *, matched: bool) -> None:
         """The corrections turned the estimate by `taken` (rad): sampled once odometry has
-        turned TURN_SAMPLE since the last sample."""
+        turned TURN_SAMPLE since the last sample, at a match (`matched`) only: with nothing
+        matched, what was taken off is the prediction's alone, the estimate's own guess."""
         self._taken += taken
-        if abs(self._turn - self._sampled_at) < TURN_SAMPLE:
+        if not matched or abs(self._turn - self._sampled_at) < TURN_SAMPLE:
             return
         self._sampled_at = t = self._turn
         c = self._taken
@@ -386,8 +387,8 @@ class TurnScale:
         w, st, sc, stt, stc = self._sums
         slope = (stc - st * sc / w) / (stt - st * st / w + TURN_RIDGE)
         # The corrections take off what odometry added, the share e / (1 + e) of its turn.
-        share = max(-MAX_TURN_SCALE, min(MAX_TURN_SCALE, -slope))
-        self.error = share / (1.0 - share)
+        share = -slope
+        self.error = max(-MAX_TURN_SCALE, min(MAX_TURN_SCALE, share / (1.0 - share)))
 
 
 class DepthScanLocaliser:
@@ -545,12 +546,13 @@ class DepthScanLocaliser:
         """Blend an accepted correction in (a smooth estimate, no jumps mid-path)."""
         applied = self._applied
         before = self.correction.compose(match.odometry)
-        self._accept(match)
-        if applied:  # the first fix is where the robot started, not odometry's error
+        first_fix = self._accept(match)
+        if applied and not first_fix:  # the first fix is where the robot started
             after = self.correction.compose(match.odometry)
-            self.turn_scale.corrected(wrap_angle(after.yaw - before.yaw))
+            self.turn_scale.corrected(wrap_angle(after.yaw - before.yaw), matched=match.accepted)
 
-    def _accept(self, match: Match) -> None:
+    def _accept(self, match: Match) -> bool:
+        """`accept`; whether it took the mission's first fix."""
         self.matches += 1
         self.last = match
         self._predict(match.odometry)
@@ -564,7 +566,7 @@ class DepthScanLocaliser:
             and (match.accepted or widening == "heading")
             and self._widened(match, widening)
         ):
-            return
+            return False
         if not match.accepted:
             lost = match.points >= s.min_points and match.predicted_quality < LOST_FIT
             if self._applied and lost:
@@ -572,7 +574,7 @@ class DepthScanLocaliser:
                 self.variance_yaw = min(
                     math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
                 )
-            return
+            return False
         still = self._travelled < s.update_xy and self._turned < math.radians(s.update_yaw)
         # Standing still, a scan says nothing new of an estimate as good as a match, but
         # much to one known to be off (widened, or lost): one that stood 14 s by Meeting
@@ -583,7 +585,7 @@ class DepthScanLocaliser:
             self.variance_xy > s.snap_xy**2 or self.variance_yaw > math.radians(s.snap_yaw) ** 2
         )
         if self._applied and still and not uncertain:
-            return  # it has not moved since the last correction: nothing new
+            return False  # it has not moved since the last correction: nothing new
         self._applied = True
         self._travelled = self._turned = 0.0
         large = match.jump[0] > s.snap_xy or match.jump[1] > math.radians(s.snap_yaw)
@@ -592,7 +594,7 @@ class DepthScanLocaliser:
             # The estimate fits the map about as well: another place that looks the same
             # (a second door, the next desk), not an error to correct.
             self._pending, self._agreeing = None, 0
-            return
+            return False
         self.accepted += 1
         self.quality = match.quality
         if self.accepted == 1 and match.quality >= s.first_fix_quality and better:
@@ -603,7 +605,7 @@ class DepthScanLocaliser:
             # given exactly, the prediction fitting 0.90 of the points, the match 0.92).
             self.correction = match.correction
             self._measured()
-            return
+            return True
         if large:
             # A large error (a drifted start, a slip): relocalise at once, but only once
             # several matches agree on it; one wrong match must not throw the robot. They
@@ -617,7 +619,7 @@ class DepthScanLocaliser:
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
                 self._measured()
-            return
+            return False
         self._pending, self._agreeing = None, 0
         # Blend in the robot's own frame (where it is, not about the odometry origin, where
         # a degree is a metre at 60 m), with a cap per update: no jumps mid-path.
@@ -643,6 +645,7 @@ class DepthScanLocaliser:
         self.variance_yaw = max(self.variance_yaw, (abs(wanted) - abs(turn)) ** 2)
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
         self.correction = moved.compose(_inverse(match.odometry))
+        return False
 
 
 LOCALISERS = ("odometry", "base", "depth-scan")
