@@ -449,18 +449,19 @@ class DepthScanLocaliser:
         travelled = last.distance_to(odometry)
         signed = wrap_angle(odometry.yaw - last.yaw)
         turned = abs(signed)
+        if travelled < STILL_XY and turned < math.radians(STILL_YAW):
+            return  # a base standing still whose odometry jitters has not moved
         if self._applied:
             # Turned by what odometry read less its learnt scale error, about where the
             # robot is (the correction is map <- odom: about its origin a degree is a metre
             # at 60 m).
-            here = self.correction.compose(odometry)
-            turned_less = Pose2D(
-                here.x, here.y, wrap_angle(here.yaw - signed * self.turn_scale.share)
-            )
-            self.correction = turned_less.compose(_inverse(odometry))
+            if self.turn_scale.error != 0.0:  # none learnt: the correction stays bit for bit
+                here = self.correction.compose(odometry)
+                turned_less = Pose2D(
+                    here.x, here.y, wrap_angle(here.yaw - signed * self.turn_scale.share)
+                )
+                self.correction = turned_less.compose(_inverse(odometry))
             self.turn_scale.turned(signed)
-        if travelled < STILL_XY and turned < math.radians(STILL_YAW):
-            return  # a base standing still whose odometry jitters has not moved
         self._travelled += travelled
         self._turned += turned
         self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + s.drift_xy**2 * travelled)
