@@ -25,6 +25,7 @@ from nava3_bt.mission.robot import RobotMission, RobotMissionConfig
 from nava3_bt.mission.sim import robot_spec
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.navigation.grid_planner import GridPlanner
+from nava3_bt.navigation.localisation import MAX_TURN_SCALE
 from nava3_bt.sim_stubs.peer_robot import PeerRobot
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from nava3_bt.sim_stubs.simulator import Simulator
@@ -120,6 +121,13 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     assert recording.end["report"]["success"] is True
     poses = [t["pose"] for t in recording.ticks if "pose" in t]
     assert poses[0][:2] == pytest.approx([TEA_ROOM_DOOR.x, TEA_ROOM_DOOR.y], abs=0.05)
+    # The localiser's state rides along: realman-can's default depth-scan, matching, and
+    # the angular scale error it learnt as a plain number within its cap.
+    navigation = [t["navigation"] for t in recording.ticks if "navigation" in t]
+    last = navigation[-1]
+    assert last["localiser"] == "depth-scan" and last["matches"] > 0
+    assert isinstance(last["turn_scale_error"], float)
+    assert abs(last["turn_scale_error"]) <= MAX_TURN_SCALE
     assert main(["replay", str(record), "--keys", "e q"]) == 0
     assert capsys.readouterr().out.rstrip().endswith("end: SUCCESS")
     # --report: the robot's own map and trajectory (no ground-truth goal outline).

@@ -15,7 +15,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import Literal, Protocol
 
 import numpy as np
 from scipy import ndimage
@@ -57,7 +57,8 @@ PEAK_TURN_GAIN = 0.3
 # Odometry's angular scale error, learnt from the corrections (`TurnScale`): all the heading
 # the corrections take off after the first fix (blends and relocalisations), against
 # odometry's signed turning, is a line whose slope is the error (ridge least squares towards
-# none, with forgetting). The prediction turns by odometry's turn less that share, so look
+# none, with forgetting), sampled at matches only (with none, what was taken off is the
+# prediction's own guess). The prediction turns by odometry's turn less that share, so look
 # rounds at a 4 % error stop building up 14 degrees a turn between matches (harsh; mrb-06
 # under realistic-navigation at 4.8 %). One sample per TURN_SAMPLE of signed turning, so a
 # robot standing or driving straight adds none; TURN_RIDGE is (a sample's heading noise,
@@ -69,6 +70,8 @@ TURN_SAMPLE = math.radians(30.0)
 TURN_RIDGE = (math.radians(2.0) / 0.03) ** 2  # rad^2
 TURN_FORGET = 0.99  # per sample: about eight panoramic turns remembered
 MAX_TURN_SCALE = 0.1
+# Which fit elsewhere widens the search (`DepthScanLocaliser._widening`).
+Widening = Literal["position", "heading"] | None
 
 
 @dataclass(frozen=True)
@@ -374,6 +377,17 @@ class TurnScale:
     def turned(self, signed: float) -> None:
         self._turn += signed
 
+    def compensated(self, correction: Pose2D, odometry: Pose2D, signed: float) -> Pose2D:
+        """`correction` (map <- odom) once odometry's last turn `signed` (rad) is counted
+        and turned back by the share it adds, about where the robot is (about the odom
+        origin a degree is a metre at 60 m)."""
+        self.turned(signed)
+        if self.error == 0.0:  # none learnt: the correction stays bit for bit
+            return correction
+        here = correction.compose(odometry)
+        turned_less = Pose2D(here.x, here.y, wrap_angle(here.yaw - signed * self.share))
+        return turned_less.compose(_inverse(odometry))
+
     def corrected(self, taken: float, *, matched: bool) -> None:
         """The corrections turned the estimate by `taken` (rad): sampled once odometry has
         turned TURN_SAMPLE since the last sample, at a match (`matched`) only: with nothing
@@ -451,17 +465,8 @@ class DepthScanLocaliser:
         turned = abs(signed)
         if travelled < STILL_XY and turned < math.radians(STILL_YAW):
             return  # a base standing still whose odometry jitters has not moved
-        if self._applied:
-            # Turned by what odometry read less its learnt scale error, about where the
-            # robot is (the correction is map <- odom: about its origin a degree is a metre
-            # at 60 m).
-            if self.turn_scale.error != 0.0:  # none learnt: the correction stays bit for bit
-                here = self.correction.compose(odometry)
-                turned_less = Pose2D(
-                    here.x, here.y, wrap_angle(here.yaw - signed * self.turn_scale.share)
-                )
-                self.correction = turned_less.compose(_inverse(odometry))
-            self.turn_scale.turned(signed)
+        if self._applied:  # before the first fix there is no heading to keep
+            self.correction = self.turn_scale.compensated(self.correction, odometry, signed)
         self._travelled += travelled
         self._turned += turned
         self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + s.drift_xy**2 * travelled)
@@ -491,7 +496,7 @@ class DepthScanLocaliser:
         )
         return match.turn_gain >= PEAK_TURN_GAIN and match.turn_offset > least
 
-    def _widening(self, match: Match) -> str | None:
+    def _widening(self, match: Match) -> Widening:
         """Which fit elsewhere would widen the search: "position" (`_prior_chose`, an
         accepted match only), "heading" (`_prior_turned`, accepted or not), or None."""
         if match.accepted and self._prior_chose(match):
@@ -500,7 +505,7 @@ class DepthScanLocaliser:
             return "heading"
         return None
 
-    def _widened(self, match: Match, widening: str | None) -> bool:
+    def _widened(self, match: Match, widening: Widening) -> bool:
         """Widen the search where the scan alone fits clearly better elsewhere: the
         estimate is further off than it believes. Odometry's scale error grows with the
         distance, not its root: 4 % put it 0.7 m off along a 15 m corridor while it believed
