@@ -183,10 +183,7 @@ class PathDrive:
         self._rejoin_side = 0.0  # the side it turns on the spot to when no arc passes
         self._round_since: float | None = None  # looking round since, the way being closed
         self._rounds = 0  # looks round for this goal: one, then the goal is given up
-        # The cells a look could not show (round a corner, behind a mapped edge), trusted to
-        # the map until then; only those: space met later is looked at when it comes.
-        self._trusted: set[tuple[int, int]] = set()
-        self._trusted_until = -math.inf
+        self._trust_unlooked_until = -math.inf
         self._movers_since: float | None = None  # the way closed by movers since
         self._replan_at: float | None = None  # waiting for them, plan again then
 
@@ -331,10 +328,10 @@ class PathDrive:
             return DriveOutcome(
                 Status.RUNNING, f"{what}, replanning ({self._replans}/{self.max_replans})"
             )
-        if self.layer is not None:
+        if self.layer is not None and now >= self._trust_unlooked_until:
             unlooked = self._unlooked_ahead(pose, now)
             if unlooked is not None:
-                return self._look(pose, unlooked, now)
+                return self._look(unlooked, now)
         self._looking_since, self._look_speed = None, 0.0
         command = self._follower.command(pose)
         linear, angular = command.linear, command.angular
@@ -635,9 +632,9 @@ class PathDrive:
         return points_ahead[keep], along_ahead[keep]
 
     def _unlooked_ahead(self, pose: Pose2D, now: float) -> np.ndarray | None:
-        """Centres (N, 2) of the cells the footprint enters on the path ahead (its stopping
-        distance and more) that no ray has passed over lately, less those a look could not
-        show (`_trusted`); None when all of it was seen."""
+        """Bearings (rad, from the heading) of the space the footprint enters on the path
+        ahead (its stopping distance and more) that no ray has passed over lately; None when
+        all of it was seen."""
         assert self.layer is not None and self._follower is not None
         # Looking stops the robot: the space to have seen is that of the speed it drove at
         # (with the stopped robot's shorter reach it would drive on, look again, and so on
@@ -670,28 +667,21 @@ class PathDrive:
         # Behind the robot is what the circles round the path's first points reach back to,
         # not where it drives.
         near = np.hypot(found[:, 0] - pose.x, found[:, 1] - pose.y) <= radius + LOOK_RING
-        found = found[~near & (np.abs(_bearings(pose, found)) < math.pi / 2)]
-        if len(found) and now < self._trusted_until:
-            f = self.planner.grid.frame
-            found = found[[f.cell_of(x, y) not in self._trusted for x, y in found]]
-        return found if len(found) else None
+        bearings = np.arctan2(found[:, 1] - pose.y, found[:, 0] - pose.x) - pose.yaw
+        bearings = (bearings + math.pi) % (2.0 * math.pi) - math.pi
+        bearings = bearings[~near & (np.abs(bearings) < math.pi / 2)]
+        return bearings if len(bearings) else None
 
-    def _look(self, pose: Pose2D, cells: np.ndarray, now: float) -> DriveOutcome:
-        """Turn on the spot towards unseen `cells` until a frame has passed over them; those
-        that stay unseen that long (round a corner, behind a mapped edge) are trusted to the
-        map for LOOK_SECONDS. Only those: trusting all unseen space for that long, the robot
-        drove 5 m on from where it had looked, past a low box it had never seen, and turned
-        into it (mrb-03 start 4, realistic-navigation)."""
+    def _look(self, bearings: np.ndarray, now: float) -> DriveOutcome:
+        """Turn on the spot towards unseen space until a frame has passed over it; what stays
+        unseen that long (round a corner, behind a mapped edge) is trusted to the map."""
         if self._looking_since is None:
             self._looking_since, self._look_side = now, 0.0
             self._look_speed = self._speed
         if now - self._looking_since > LOOK_PATIENCE:
             self._looking_since = None
-            f = self.planner.grid.frame
-            self._trusted = {f.cell_of(x, y) for x, y in cells}
-            self._trusted_until = now + LOOK_SECONDS
+            self._trust_unlooked_until = now + LOOK_SECONDS
             return DriveOutcome(Status.RUNNING, "could not look ahead, trusting the map")
-        bearings = _bearings(pose, cells)
         # Frames come while it turns: what enters the view drops out of the unseen space.
         # Once it lies well inside the view, hold still for the next frame.
         # It keeps to one side until that side is seen (the farthest cell flips sides as it
@@ -751,12 +741,6 @@ class BaseNavigationDrive:
     def cancel(self) -> None:
         self.base.cancel_navigation()
         self.base.stop()
-
-
-def _bearings(pose: Pose2D, points: np.ndarray) -> np.ndarray:
-    """Bearings (rad, from the heading, in [-pi, pi)) of points (N, 2) seen from `pose`."""
-    bearings = np.arctan2(points[:, 1] - pose.y, points[:, 0] - pose.x) - pose.yaw
-    return (bearings + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _square_distances(
