@@ -122,7 +122,8 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     poses = [t["pose"] for t in recording.ticks if "pose" in t]
     assert poses[0][:2] == pytest.approx([TEA_ROOM_DOOR.x, TEA_ROOM_DOOR.y], abs=0.05)
     # The localiser's state rides along: realman-can's default depth-scan, matching, and
-    # the angular scale error it learnt as a plain number within its cap.
+    # the angular scale error as a plain number within its cap (its learning is tested in
+    # test_navigation.py; a short mission may learn none).
     navigation = [t["navigation"] for t in recording.ticks if "navigation" in t]
     last = navigation[-1]
     assert last["localiser"] == "depth-scan" and last["matches"] > 0

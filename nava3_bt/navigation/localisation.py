@@ -374,14 +374,11 @@ class TurnScale:
         """The share of odometry's turn that it adds: e / (1 + e)."""
         return self.error / (1.0 + self.error)
 
-    def turned(self, signed: float) -> None:
-        self._turn += signed
-
     def compensated(self, correction: Pose2D, odometry: Pose2D, signed: float) -> Pose2D:
         """`correction` (map <- odom) once odometry's last turn `signed` (rad) is counted
         and turned back by the share it adds, about where the robot is (about the odom
         origin a degree is a metre at 60 m)."""
-        self.turned(signed)
+        self._turn += signed
         if self.error == 0.0:  # none learnt: the correction stays bit for bit
             return correction
         here = correction.compose(odometry)
