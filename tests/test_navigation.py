@@ -224,6 +224,28 @@ def test_the_robot_looks_before_it_turns_into_space_it_has_not_seen(
         assert rig.sim.base.contacts > 0
 
 
+def test_space_a_look_could_not_show_is_trusted_there_and_nowhere_else(hall) -> None:
+    """A look that gives up trusts the unseen space within the reach it checked from where
+    it gave up, not all unseen space: the robot that gave up elsewhere still looks before
+    it turns into the box beside it (trusting everything for 10 s, a robot drove 5 m on
+    past a low box it had never seen and turned into it: mrb-03 start 4,
+    realistic-navigation)."""
+    start = Pose2D(1.0, 2.0, 0.0)
+    bearing = math.radians(-60.0)
+    truth, _box = _with_box(
+        hall, 1.0 + 0.62 * math.cos(bearing), 2.0 + 0.62 * math.sin(bearing), 0.3
+    )
+    rig = Rig(hall, truth, start=start)
+    rig.drive.start((3.0, 0.8))
+    # What a look given up on at the far end of the hall left trusted (simulation only).
+    rig.drive._trusted, rig.drive._trusted_until = (8.0, 3.0, 1.0), math.inf
+    status = rig.drive_for(60.0)
+    rig.compute.shutdown()
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert "looking where it is about to drive" in rig.messages
+
+
 def test_a_drive_cancelled_mid_look_looks_anew_when_it_starts_again(hall) -> None:
     """A leaf halted while the robot looked round (a retry, a pre-empting guard) starts its
     next drive with nothing remembered: it does not give up looking at once and drive

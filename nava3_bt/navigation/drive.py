@@ -183,7 +183,11 @@ class PathDrive:
         self._rejoin_side = 0.0  # the side it turns on the spot to when no arc passes
         self._round_since: float | None = None  # looking round since, the way being closed
         self._rounds = 0  # looks round for this goal: one, then the goal is given up
-        self._trust_unlooked_until = -math.inf
+        # Where a look gave up (round a corner, behind a person): the unseen space within the
+        # reach it checked from there (x, y, radius) is trusted to the map until then; only
+        # that: space the path reaches later is looked at when it comes.
+        self._trusted = (0.0, 0.0, 0.0)
+        self._trusted_until = -math.inf
         self._movers_since: float | None = None  # the way closed by movers since
         self._replan_at: float | None = None  # waiting for them, plan again then
 
@@ -328,10 +332,10 @@ class PathDrive:
             return DriveOutcome(
                 Status.RUNNING, f"{what}, replanning ({self._replans}/{self.max_replans})"
             )
-        if self.layer is not None and now >= self._trust_unlooked_until:
+        if self.layer is not None:
             unlooked = self._unlooked_ahead(pose, now)
             if unlooked is not None:
-                return self._look(unlooked, now)
+                return self._look(pose, *unlooked, now)
         self._looking_since, self._look_speed = None, 0.0
         command = self._follower.command(pose)
         linear, angular = command.linear, command.angular
@@ -631,10 +635,11 @@ class PathDrive:
         keep = along_ahead <= horizon
         return points_ahead[keep], along_ahead[keep]
 
-    def _unlooked_ahead(self, pose: Pose2D, now: float) -> np.ndarray | None:
-        """Bearings (rad, from the heading) of the space the footprint enters on the path
-        ahead (its stopping distance and more) that no ray has passed over lately; None when
-        all of it was seen."""
+    def _unlooked_ahead(self, pose: Pose2D, now: float) -> tuple[np.ndarray, float] | None:
+        """The centres (N, 2) of the cells the footprint enters on the path ahead (its
+        stopping distance and more) that no ray has passed over lately, less those a look
+        that gave up left trusted, and how far from the robot the space checked reaches;
+        None when all of it was seen."""
         assert self.layer is not None and self._follower is not None
         # Looking stops the robot: the space to have seen is that of the speed it drove at
         # (with the stopped robot's shorter reach it would drive on, look again, and so on
@@ -655,8 +660,8 @@ class PathDrive:
         # The layer is read once, round the robot, and its cells kept where a circle round
         # a path point covers them.
         centres = np.asarray(entered, dtype=float)
-        farthest = float(np.hypot(centres[:, 0] - pose.x, centres[:, 1] - pose.y).max())
-        found = self.layer.unlooked(pose.x, pose.y, farthest + radius, now, LOOK_SECONDS)
+        checked = float(np.hypot(centres[:, 0] - pose.x, centres[:, 1] - pose.y).max()) + radius
+        found = self.layer.unlooked(pose.x, pose.y, checked, now, LOOK_SECONDS)
         if len(found):
             gaps = np.hypot(
                 found[:, None, 0] - centres[None, :, 0], found[:, None, 1] - centres[None, :, 1]
@@ -667,21 +672,29 @@ class PathDrive:
         # Behind the robot is what the circles round the path's first points reach back to,
         # not where it drives.
         near = np.hypot(found[:, 0] - pose.x, found[:, 1] - pose.y) <= radius + LOOK_RING
-        bearings = np.arctan2(found[:, 1] - pose.y, found[:, 0] - pose.x) - pose.yaw
-        bearings = (bearings + math.pi) % (2.0 * math.pi) - math.pi
-        bearings = bearings[~near & (np.abs(bearings) < math.pi / 2)]
-        return bearings if len(bearings) else None
+        found = found[~near & (np.abs(_bearings(pose, found)) < math.pi / 2)]
+        if len(found) and now < self._trusted_until:
+            x, y, trusted = self._trusted
+            found = found[np.hypot(found[:, 0] - x, found[:, 1] - y) > trusted]
+        return (found, checked) if len(found) else None
 
-    def _look(self, bearings: np.ndarray, now: float) -> DriveOutcome:
-        """Turn on the spot towards unseen space until a frame has passed over it; what stays
-        unseen that long (round a corner, behind a mapped edge) is trusted to the map."""
+    def _look(self, pose: Pose2D, cells: np.ndarray, checked: float, now: float) -> DriveOutcome:
+        """Turn on the spot towards the unseen `cells` until a frame has passed over them.
+        If some stay unseen that long (round a corner, behind a mapped edge or a person),
+        the unseen space within the reach `checked` from here is trusted to the map for
+        LOOK_SECONDS. Only that: trusting all unseen space for that long, a robot drove 5 m
+        on, past a low box it had never seen, and turned into it (mrb-03 start 4,
+        realistic-navigation). Not only the cells unseen at that moment either: those
+        behind a standing person change as the robot turns, and it looked again and again."""
         if self._looking_since is None:
             self._looking_since, self._look_side = now, 0.0
             self._look_speed = self._speed
         if now - self._looking_since > LOOK_PATIENCE:
             self._looking_since = None
-            self._trust_unlooked_until = now + LOOK_SECONDS
+            self._trusted = (pose.x, pose.y, checked)
+            self._trusted_until = now + LOOK_SECONDS
             return DriveOutcome(Status.RUNNING, "could not look ahead, trusting the map")
+        bearings = _bearings(pose, cells)
         # Frames come while it turns: what enters the view drops out of the unseen space.
         # Once it lies well inside the view, hold still for the next frame.
         # It keeps to one side until that side is seen (the farthest cell flips sides as it
@@ -741,6 +754,12 @@ class BaseNavigationDrive:
     def cancel(self) -> None:
         self.base.cancel_navigation()
         self.base.stop()
+
+
+def _bearings(pose: Pose2D, points: np.ndarray) -> np.ndarray:
+    """Bearings (rad, from the heading, in [-pi, pi)) of points (N, 2) seen from `pose`."""
+    bearings = np.arctan2(points[:, 1] - pose.y, points[:, 0] - pose.x) - pose.yaw
+    return (bearings + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _square_distances(
