@@ -21,6 +21,12 @@ from nava3_bt.sim_stubs.conditions import PeopleCondition
 
 WAIT_MARGIN = 0.4  # m: a person stops this short of the robot (personal space), not into it
 PATIENCE = 3.0  # s a person waits for the robot before walking somewhere else
+# m: boxed in by the robot (in a room whose door it stands in), a person steps aside to a
+# free spot this near that they can reach round it, as people make room for each other.
+# Without it, every leg they drew led out past the robot; they stood in the door and the
+# robot waited for them, for 30 s and more, then gave the room up (mrb-02,
+# realistic-navigation).
+STEP_ASIDE = 3.0
 
 
 @dataclass
@@ -112,16 +118,28 @@ class Crowd:
             goal = self._free_point(None)
             if goal is None:
                 return
-            path = planner.plan((person.x, person.y), goal)
-            if path and len(path) > 1:
-                person.path = [tuple(p) for p in path[1:]]
-                person.speed = self.condition.speed.draw(self.rng)
-                person.round_robot = None
+            if self._walk(person, planner, goal):
                 return
+        if person.round_robot is not None:
+            for _ in range(20):
+                away = person.round_robot  # out of the robot's way, not just beside it
+                goal = self._free_point(away, near=(person.x, person.y, STEP_ASIDE))
+                if goal is not None and self._walk(person, planner, goal):
+                    return
         # Boxed in for now: try again in a second, round the robot only if they wait for it
         # again (it may have moved on).
         person.round_robot = None
         person.pause_left = 1.0
+
+    def _walk(self, person: Person, planner: GridPlanner, goal: tuple[float, float]) -> bool:
+        """Set the person off to `goal` along `planner`'s path, if it has one."""
+        path = planner.plan((person.x, person.y), goal)
+        if not path or len(path) < 2:
+            return False
+        person.path = [tuple(p) for p in path[1:]]
+        person.speed = self.condition.speed.draw(self.rng)
+        person.round_robot = None
+        return True
 
     def _round(self, disc: tuple[float, float, float]) -> GridPlanner:
         """A planner on the floor with the disc (x, y, radius) blocked."""
@@ -133,10 +151,22 @@ class Crowd:
         return GridPlanner(OccupancyGrid(data=data, frame=grid.frame), self.planner.settings)
 
     def _free_point(
-        self, keep_away: tuple[float, float, float] | None
+        self,
+        keep_away: tuple[float, float, float] | None,
+        near: tuple[float, float, float] | None = None,
     ) -> tuple[float, float] | None:
+        """A random traversable point, away from `keep_away` and within the square round
+        `near` (x, y, half side) where given."""
         frame = self.planner.grid.frame
         x0, y0, x1, y1 = frame.bounds
+        if near is not None:
+            nx, ny, half = near
+            x0, y0, x1, y1 = (
+                max(x0, nx - half),
+                max(y0, ny - half),
+                min(x1, nx + half),
+                min(y1, ny + half),
+            )
         for _ in range(500):
             x, y = float(self.rng.uniform(x0, x1)), float(self.rng.uniform(y0, y1))
             if not self.planner.is_traversable((x, y)):

@@ -372,7 +372,7 @@ def test_a_person_the_robot_stands_in_the_way_of_walks_round_it_after_a_moment(h
         rng=np.random.default_rng(0),
     )
     crowd.people.append(person)
-    crowd._free_point = lambda keep_away: goal  # every new leg to the same place
+    crowd._free_point = lambda keep_away, near=None: goal  # every new leg to the same place
     robot = Pose2D(4.0, 2.0, 0.0)  # standing on the person's way, in the middle of the hall
     closest = math.inf
     for _ in range(int(30.0 / 0.05)):
@@ -380,6 +380,51 @@ def test_a_person_the_robot_stands_in_the_way_of_walks_round_it_after_a_moment(h
         closest = min(closest, math.hypot(person.x - robot.x, person.y - robot.y))
     assert math.dist((person.x, person.y), goal) < 0.1, (person.x, person.y)
     assert closest - person.radius - 0.3 >= WAIT_MARGIN - 0.01  # their personal space kept
+
+
+ROOM_AND_DOOR = """\
+name: room_and_door
+areas:
+  - id: room
+    label: Room
+    polygon: {min: [0.0, 0.0], max: [4.0, 4.0]}
+  - id: corridor
+    label: Corridor
+    polygon: {min: [4.0, 0.0], max: [8.0, 4.0]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [8.0, 0.0]}
+  - {id: east, from: [8.0, 0.0], to: [8.0, 4.0]}
+  - {id: north, from: [8.0, 4.0], to: [0.0, 4.0]}
+  - {id: west, from: [0.0, 4.0], to: [0.0, 0.0]}
+  - {id: door_south, from: [4.0, 0.0], to: [4.0, 1.5]}
+  - {id: door_north, from: [4.0, 2.5], to: [4.0, 4.0]}
+"""
+
+
+def test_a_person_the_robot_boxes_in_steps_aside_out_of_its_way(write_world) -> None:
+    """A simulated person in a room whose door the robot stands in, every leg of theirs
+    leading out through it, steps aside into the room after a moment, out of the robot's
+    way. Before, they stood in the door, the robot waited for them, and after 30 s it gave
+    the room up (mrb-02, realistic-navigation)."""
+    world = load_world_file(write_world(ROOM_AND_DOOR))
+    outside = (6.5, 2.0)
+    person = Person(x=3.2, y=2.0, radius=0.225, height=1.7, speed=0.8, path=[outside])
+    crowd = Crowd(
+        planner_grid=build_map(world).grid,
+        condition=PeopleCondition(count=0, speed=Span(0.8, 0.8), pause=Span(1e9, 1e9)),
+        rng=np.random.default_rng(0),
+    )
+    crowd.people.append(person)
+    free_point = crowd._free_point
+    # Every leg drawn from the whole building leads out through the door.
+    crowd._free_point = lambda keep_away, near=None: (
+        outside if near is None else free_point(keep_away, near)
+    )
+    robot = Pose2D(4.2, 2.0, math.pi)  # in the door, facing into the room
+    for _ in range(int(20.0 / 0.05)):
+        assert not crowd.step(0.05, robot, 0.3)
+    assert person.x < 4.0  # still in the room
+    assert math.hypot(person.x - robot.x, person.y - robot.y) > 1.4, (person.x, person.y)
 
 
 def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:
