@@ -2,7 +2,8 @@
 points at walking speed, pause, and go on. Walking a leg they do not steer around the
 robot; like a person who finds something in the way, one waits while the robot blocks
 their next step, and after a moment takes a new leg round it, keeping their personal
-space, or to somewhere it does not block.
+space, or to somewhere it does not block; boxed in by it (in a room whose door it stands
+in), they step aside, away from it.
 
 SIMULATION: their true positions are for rendering, collisions and scoring only.
 """
@@ -22,11 +23,14 @@ from nava3_bt.sim_stubs.conditions import PeopleCondition
 WAIT_MARGIN = 0.4  # m: a person stops this short of the robot (personal space), not into it
 PATIENCE = 3.0  # s a person waits for the robot before walking somewhere else
 # m: boxed in by the robot (in a room whose door it stands in), a person steps aside to a
-# free spot this near that they can reach round it, as people make room for each other.
+# free spot within this much of them each way that they can reach round it, 0.5 m beyond
+# the space they keep from it, as people make room for each other.
 # Without it, every leg they drew led out past the robot; they stood in the door and the
 # robot waited for them, for 30 s and more, then gave the room up (mrb-02,
 # realistic-navigation).
 STEP_ASIDE = 3.0
+LEG_TRIES = 5  # random legs over the whole floor tried before a person counts as boxed in
+ASIDE_TRIES = 20  # spots near them tried: each a plan, the room's are a few of the floor's
 
 
 @dataclass
@@ -114,17 +118,19 @@ class Crowd:
 
     def _new_leg(self, person: Person) -> None:
         planner = self.planner if person.round_robot is None else self._round(person.round_robot)
-        for _ in range(5):
+        for _ in range(LEG_TRIES):
             goal = self._free_point(None)
             if goal is None:
                 return
             if self._walk(person, planner, goal):
                 return
         if person.round_robot is not None:
-            for _ in range(20):
-                away = person.round_robot  # out of the robot's way, not just beside it
+            away = person.round_robot  # away from the robot, not just beside it
+            for _ in range(ASIDE_TRIES):
                 goal = self._free_point(away, near=(person.x, person.y, STEP_ASIDE))
-                if goal is not None and self._walk(person, planner, goal):
+                if goal is None:  # no free floor there away from it
+                    break
+                if self._walk(person, planner, goal):
                     return
         # Boxed in for now: try again in a second, round the robot only if they wait for it
         # again (it may have moved on).

@@ -224,12 +224,14 @@ def test_the_robot_looks_before_it_turns_into_space_it_has_not_seen(
         assert rig.sim.base.contacts > 0
 
 
-def test_space_a_look_could_not_show_is_trusted_there_and_nowhere_else(hall) -> None:
+@pytest.mark.parametrize("gave_up_here", [False, True])
+def test_space_a_look_could_not_show_is_trusted_there_and_nowhere_else(hall, gave_up_here) -> None:
     """A look that gives up trusts the unseen space within the reach it checked from where
     it gave up, not all unseen space: the robot that gave up elsewhere still looks before
     it turns into the box beside it (trusting everything for 10 s, a robot drove 5 m on
     past a low box it had never seen and turned into it: mrb-03 start 4,
-    realistic-navigation)."""
+    realistic-navigation). Given up here, it trusts the space and touches the box (the
+    test can tell)."""
     start = Pose2D(1.0, 2.0, 0.0)
     bearing = math.radians(-60.0)
     truth, _box = _with_box(
@@ -237,13 +239,18 @@ def test_space_a_look_could_not_show_is_trusted_there_and_nowhere_else(hall) -> 
     )
     rig = Rig(hall, truth, start=start)
     rig.drive.start((3.0, 0.8))
-    # What a look given up on at the far end of the hall left trusted (simulation only).
-    rig.drive._trusted, rig.drive._trusted_until = (8.0, 3.0, 1.0), math.inf
+    # What a look given up on here, or at the far end of the hall, left trusted (simulation
+    # only).
+    rig.drive._trusted_disc = (1.0, 2.0, 2.0) if gave_up_here else (8.0, 3.0, 1.0)
+    rig.drive._trusted_until = math.inf
     status = rig.drive_for(60.0)
     rig.compute.shutdown()
-    assert status == Status.SUCCESS, rig.messages[-5:]
-    assert rig.sim.base.contacts == 0
-    assert "looking where it is about to drive" in rig.messages
+    if gave_up_here:
+        assert rig.sim.base.contacts > 0
+    else:
+        assert status == Status.SUCCESS, rig.messages[-5:]
+        assert rig.sim.base.contacts == 0
+        assert "looking where it is about to drive" in rig.messages
 
 
 def test_a_drive_cancelled_mid_look_looks_anew_when_it_starts_again(hall) -> None:
@@ -406,6 +413,8 @@ def test_a_person_the_robot_boxes_in_steps_aside_out_of_its_way(write_world) -> 
     leading out through it, steps aside into the room after a moment, out of the robot's
     way. Before, they stood in the door, the robot waited for them, and after 30 s it gave
     the room up (mrb-02, realistic-navigation)."""
+    from nava3_bt.sim_stubs.people import STEP_ASIDE, WAIT_MARGIN
+
     world = load_world_file(write_world(ROOM_AND_DOOR))
     outside = (6.5, 2.0)
     person = Person(x=3.2, y=2.0, radius=0.225, height=1.7, speed=0.8, path=[outside])
@@ -425,6 +434,12 @@ def test_a_person_the_robot_boxes_in_steps_aside_out_of_its_way(write_world) -> 
         assert not crowd.step(0.05, robot, 0.3)
     assert person.x < 4.0  # still in the room
     assert math.hypot(person.x - robot.x, person.y - robot.y) > 1.4, (person.x, person.y)
+    # The spots drawn: in the square round them, and out of the robot's way, every one.
+    disc = (robot.x, robot.y, 0.3 + WAIT_MARGIN)
+    for _ in range(50):
+        x, y = free_point(disc, near=(3.2, 2.0, STEP_ASIDE))
+        assert abs(x - 3.2) <= STEP_ASIDE and abs(y - 2.0) <= STEP_ASIDE
+        assert math.hypot(x - robot.x, y - robot.y) >= disc[2] + 0.225 + 0.5
 
 
 def test_a_person_crossing_stops_the_robot_which_goes_on_after(hall) -> None:

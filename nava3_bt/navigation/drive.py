@@ -184,9 +184,10 @@ class PathDrive:
         self._round_since: float | None = None  # looking round since, the way being closed
         self._rounds = 0  # looks round for this goal: one, then the goal is given up
         # Where a look gave up (round a corner, behind a person): the unseen space within the
-        # reach it checked from there (x, y, radius) is trusted to the map until then; only
-        # that: space the path reaches later is looked at when it comes.
-        self._trusted = (0.0, 0.0, 0.0)
+        # reach it checked from there (x, y, radius) is trusted to the map until
+        # `_trusted_until`; only that: space the path reaches later is looked at when it
+        # comes.
+        self._trusted_disc: Disc = (0.0, 0.0, 0.0)
         self._trusted_until = -math.inf
         self._movers_since: float | None = None  # the way closed by movers since
         self._replan_at: float | None = None  # waiting for them, plan again then
@@ -335,7 +336,8 @@ class PathDrive:
         if self.layer is not None:
             unlooked = self._unlooked_ahead(pose, now)
             if unlooked is not None:
-                return self._look(pose, *unlooked, now)
+                cells, checked = unlooked
+                return self._look(pose, cells, checked, now)
         self._looking_since, self._look_speed = None, 0.0
         command = self._follower.command(pose)
         linear, angular = command.linear, command.angular
@@ -674,7 +676,7 @@ class PathDrive:
         near = np.hypot(found[:, 0] - pose.x, found[:, 1] - pose.y) <= radius + LOOK_RING
         found = found[~near & (np.abs(_bearings(pose, found)) < math.pi / 2)]
         if len(found) and now < self._trusted_until:
-            x, y, trusted = self._trusted
+            x, y, trusted = self._trusted_disc
             found = found[np.hypot(found[:, 0] - x, found[:, 1] - y) > trusted]
         return (found, checked) if len(found) else None
 
@@ -691,7 +693,7 @@ class PathDrive:
             self._look_speed = self._speed
         if now - self._looking_since > LOOK_PATIENCE:
             self._looking_since = None
-            self._trusted = (pose.x, pose.y, checked)
+            self._trusted_disc = (pose.x, pose.y, checked)
             self._trusted_until = now + LOOK_SECONDS
             return DriveOutcome(Status.RUNNING, "could not look ahead, trusting the map")
         bearings = _bearings(pose, cells)
