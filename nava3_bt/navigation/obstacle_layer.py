@@ -125,6 +125,14 @@ class ObstacleLayer:
         f = self.frame
         half = self.settings.size / 2.0
         ox, oy = points.origin
+        if points.obstacles.size:
+            ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
+            near = ranges <= half
+            hits = points.obstacles[near]
+            hit_rows, hit_cols, hit_ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
+        else:
+            hit_rows = hit_cols = np.zeros(0, dtype=np.int64)
+        beside_hits = self._beside(hit_rows, hit_cols)
         if points.free_ends.size:
             steps = np.arange(0.0, half, f.resolution)
             lengths, xs, ys = self._along_rays(points.origin, points.free_ends, steps)
@@ -143,23 +151,27 @@ class ObstacleLayer:
             contradicted = ~floor_seen & (
                 marks.top[rows, cols] >= lowest[looked][ok] + SEEN_THROUGH
             )
+            # A ray along a face passes through the face's own cell (a cell is 5 cm, and the
+            # ray a centimetre or two in front of the face): what this frame hit in or beside
+            # a cell is the better evidence, and such rays cleared a chair moved 8 cm out
+            # the moment the robot drove along it (tea-09).
+            contradicted &= ~beside_hits[rows, cols]
             self._clear(marks, rows[contradicted], cols[contradicted])
             rows, cols = rows[floor_seen], cols[floor_seen]
+            cleared = ~beside_hits[rows, cols]
+            rows, cols = rows[cleared], cols[cleared]
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
-            self._clear_seen_over(marks, points, lengths, steps)
+            self._clear_seen_over(marks, points, lengths, steps, beside_hits)
         if points.obstacles.size:
-            ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
-            near = ranges <= half
-            hits = points.obstacles[near]
-            rows, cols, ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
+            rows, cols = hit_rows, hit_cols
             # Once per cell however many points hit it, with the highest of them.
             flat = rows * f.width + cols
             order = np.argsort(flat, kind="stable")
             flat = flat[order]
             first = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
-            highest = np.maximum.reduceat(points.obstacle_heights[near][ok][order], first)
-            nearest = np.minimum.reduceat(ranges[near][ok][order], first).astype(np.float32)
+            highest = np.maximum.reduceat(points.obstacle_heights[near][hit_ok][order], first)
+            nearest = np.minimum.reduceat(ranges[near][hit_ok][order], first).astype(np.float32)
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
@@ -182,6 +194,22 @@ class ObstacleLayer:
             )
         self._hold_beside(marks, points, now)
         return marks
+
+    def _beside(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """The grid's cells in or touching (8-connected) one of the cells (rows, cols)."""
+        mask = np.zeros((self.frame.height, self.frame.width), dtype=bool)
+        if not len(rows):
+            return mask
+        height, width = mask.shape
+        # A frame's thousands of hits fall in a few hundred cells.
+        cells = np.unique(rows * width + cols)
+        rows, cols = cells // width, cells % width
+        for dr in (-1, 0, 1):
+            for dc in (-1, 0, 1):
+                r, c = rows + dr, cols + dc
+                ok = (r >= 0) & (r < height) & (c >= 0) & (c < width)
+                mask[r[ok], c[ok]] = True
+        return mask
 
     def _hold_beside(self, marks: LayerMarks, points: DepthPoints, now: float) -> None:
         """Stop the age of the marks within BESIDE of the camera that stand lower than its
@@ -206,7 +234,12 @@ class ObstacleLayer:
         held[hold] = now
 
     def _clear_seen_over(
-        self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
+        self,
+        marks: LayerMarks,
+        points: DepthPoints,
+        lengths: np.ndarray,
+        steps: np.ndarray,
+        beside_hits: np.ndarray,
     ) -> None:
         """Behind each bearing's nearest hit, clear the marks that stand taller than the
         lowest ray passing over it, short of that ray's return: the ray would have hit them
@@ -224,6 +257,7 @@ class ObstacleLayer:
         heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
         rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
         passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
+        passed_under &= ~beside_hits[rows, cols]
         self._clear(marks, rows[passed_under], cols[passed_under])
 
     @staticmethod
