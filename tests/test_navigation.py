@@ -597,7 +597,9 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
     camera's view and below its rays, keeps its marks however long the robot waits there
     (realistic mrb-02: they lapsed during a wait for a person and the robot drove into the
     box); seen from afar and left behind, the same marks lapse with the decay, and so do a
-    tall mark beside the robot, a mark seen in one frame and one by the map's obstacles."""
+    tall mark beside the robot, a mark seen in one frame and one by the map's obstacles.
+    The camera is taken not to have seen over the box (a wall close behind it): what it
+    saw over stands however few frames saw it (the next test)."""
     truth, _ = _with_box(hall, 3.5, 1.6, height=0.3)
     frame = build_map(hall).grid.frame
     inside = np.arange(-0.2, 0.21, 0.05)  # the box's cells, short of its edges
@@ -611,6 +613,7 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
         for k in range(4):  # fewer frames than a standing mark needs
             layer.update(points, now=0.2 * k)
         assert layer._live(0.6)[cells[:, 0], cells[:, 1]].any()
+        layer.marks.seen_over[:] = False
         # A person's mark just as fresh on the robot's other side, out of view: tall, it
         # ages (held, people's marks kept ways closed: b61).
         person = layer.frame.cell_of(pose.x, pose.y + 0.6)
@@ -648,22 +651,21 @@ def _depth_points_at(world, pose: Pose2D, layer: ObstacleLayer):
 
 def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> None:
     """Cells hit in a few frames (a person walking by, where the floor had not been seen
-    free) lapse with the decay; cells hit for seconds (a box) stand for minutes."""
-    truth, _ = _with_box(hall, 3.0, 2.0)
+    free: person-sized, 1.7 m) lapse with the decay; cells hit for seconds (a box) stand for
+    minutes, and so do those of a bag the camera saw over in a few frames in passing
+    (ws-10: its marks lapsed, and the robot came back by it below the camera's rays)."""
     start = Pose2D(1.0, 2.0, 0.0)
-    sim = Simulator(truth, start=start, robot=RobotSpec(radius=0.3))
-    layers = {
-        n: ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2))) for n in (4, 10)
-    }
-    frame = sim.camera.capture_depth(4)
-    points = depth_points(frame, start, band=(0.08, 1.2))
-    for frames, layer in layers.items():
+    cases = {"passer-by": (1.7, 4), "box": (1.7, 10), "bag": (0.36, 3)}
+    later, stands = LayerSettings().decay + 3.0, {}  # out of view since then
+    for name, (height, frames) in cases.items():
+        truth, _ = _with_box(hall, 3.0, 2.0, side=0.4, height=height)
+        layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+        points = _depth_points_at(truth, start, layer)
         for k in range(frames):  # 5 Hz, as the live sensing runs
             layer.update(points, now=0.2 * k)
-    later = layers[10].settings.decay + 3.0  # out of view since: nothing clears or renews
-    assert layers[4].marked(0.6).any() and layers[10].marked(1.8).any()
-    assert not layers[4].marked(later).any()  # the passer-by has lapsed
-    assert layers[10].marked(later).any()  # the box stands
+        assert layer.marked(0.2 * frames).any(), name
+        stands[name] = layer.marked(later).any()
+    assert stands == {"passer-by": False, "box": True, "bag": True}
 
 
 def test_marks_that_close_every_way_are_looked_at_again_before_the_goal_is_given_up(

@@ -31,6 +31,10 @@ class DepthPoints:
     # that ray, or it would have been hit (what stands behind a chair, seen over it).
     over_ends: np.ndarray
     over_slopes: np.ndarray
+    # (N,) per hit, whether a ray of its column passed over its bearing's nearest hit: the
+    # camera saw above what it hit there (a box, a bag; not a person seen near, who fills
+    # the column to the image's top).
+    obstacle_seen_over: np.ndarray
 
 
 # m, and m per m of range: how far behind a column's nearest hit its other hits still lie
@@ -152,4 +156,5 @@ def depth_points(
         low_slopes=slopes[has_hit | has_floor],
         over_ends=over_ends[has_hit | has_floor],
         over_slopes=over_slopes[has_hit | has_floor],
+        obstacle_seen_over=has_over[cols[hit]],
     )

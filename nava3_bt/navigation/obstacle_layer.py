@@ -26,6 +26,7 @@ SEEN_THROUGH = 0.05
 # 1.1 m on) and cannot be seen again from where the robot stands.
 BESIDE = 1.2
 HELD_FRAMES = 2  # a mark seen in one frame only may be stereo noise at an edge: not held
+LOW_MARGIN = 0.1  # m below the band's top: a mark whose top is lower was seen whole
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,9 @@ class LayerMarks:
     # cells seen in a few frames lapsed while the robot waited beside it for a person, and
     # it then drove into them.
     held_at: np.ndarray
+    # Whether, since it was last seen free or lapsed, a ray passed over it in a frame that
+    # hit it: the camera saw its top (`ObstacleLayer._seen_whole_and_low`).
+    seen_over: np.ndarray
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
@@ -59,13 +63,14 @@ class LayerMarks:
         return cls(
             never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
             np.full(shape, -np.inf, dtype=np.float32), np.full(shape, np.inf, dtype=np.float32),
-            never.copy(), never.copy(),
+            never.copy(), never.copy(), np.zeros(shape, dtype=bool),
         )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
             self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
             self.top.copy(), self.seen_from.copy(), self.first_seen.copy(), self.held_at.copy(),
+            self.seen_over.copy(),
         )  # fmt: skip
 
 
@@ -132,7 +137,7 @@ class ObstacleLayer:
             hit_rows, hit_cols, hit_ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
         else:
             hit_rows = hit_cols = np.zeros(0, dtype=np.int64)
-        beside_hits = self._beside(hit_rows, hit_cols)
+        hit_here, beside_hits = self._hit_and_beside(hit_rows, hit_cols)
         if points.free_ends.size:
             steps = np.arange(0.0, half, f.resolution)
             lengths, xs, ys = self._along_rays(points.origin, points.free_ends, steps)
@@ -152,17 +157,21 @@ class ObstacleLayer:
                 marks.top[rows, cols] >= lowest[looked][ok] + SEEN_THROUGH
             )
             # A ray along a face passes through the face's own cell (a cell is 5 cm, and the
-            # ray a centimetre or two in front of the face): what this frame hit in or beside
-            # a cell is the better evidence, and such rays cleared a chair moved 8 cm out
-            # the moment the robot drove along it (tea-09).
-            contradicted &= ~beside_hits[rows, cols]
+            # ray a centimetre or two in front of the face): the mark of something that
+            # stands, in or beside what this frame hit, is the better evidence (such rays
+            # cleared a chair moved 8 cm out the moment the robot drove along it, tea-09).
+            # Not a fresh one: noise beside a box, on floor seen free, kept so, was a person
+            # the robot waited for (tea-02). A cell hit in this frame is not cleared by it
+            # either (it holds the face, and the floor before it): seen free so, a face's
+            # cells were taken for something moving there, and never stood.
+            kept = self._kept(marks, hit_here, beside_hits, rows, cols)
+            contradicted &= ~kept
             self._clear(marks, rows[contradicted], cols[contradicted])
-            rows, cols = rows[floor_seen], cols[floor_seen]
-            cleared = ~beside_hits[rows, cols]
+            cleared = floor_seen & ~kept
             rows, cols = rows[cleared], cols[cleared]
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
-            self._clear_seen_over(marks, points, lengths, steps, beside_hits)
+            self._clear_seen_over(marks, points, lengths, steps, hit_here, beside_hits)
         if points.obstacles.size:
             rows, cols = hit_rows, hit_cols
             # Once per cell however many points hit it, with the highest of them.
@@ -171,12 +180,14 @@ class ObstacleLayer:
             flat = flat[order]
             first = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
             highest = np.maximum.reduceat(points.obstacle_heights[near][hit_ok][order], first)
+            over = np.logical_or.reduceat(points.obstacle_seen_over[near][hit_ok][order], first)
             nearest = np.minimum.reduceat(ranges[near][hit_ok][order], first).astype(np.float32)
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
-            lapsed = ~self._holds(
-                seen_at[rows, cols], frames[rows, cols], marks.held_at[rows, cols], now
+            lapsed = ~self._holds(marks, (rows, cols), now)
+            marks.seen_over[rows, cols] = (
+                np.where(lapsed, False, marks.seen_over[rows, cols]) | over
             )
             marks.top[rows, cols] = np.maximum(
                 np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
@@ -195,21 +206,36 @@ class ObstacleLayer:
         self._hold_beside(marks, points, now)
         return marks
 
-    def _beside(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
-        """The grid's cells in or touching (8-connected) one of the cells (rows, cols)."""
-        mask = np.zeros((self.frame.height, self.frame.width), dtype=bool)
+    def _kept(
+        self,
+        marks: LayerMarks,
+        hit_here: np.ndarray,
+        beside_hits: np.ndarray,
+        rows: np.ndarray,
+        cols: np.ndarray,
+    ) -> np.ndarray:
+        """Which cells (rows, cols) a ray of this frame may not clear: those the frame hit,
+        and standing marks beside them."""
+        return hit_here[rows, cols] | (beside_hits[rows, cols] & self._stands(marks, (rows, cols)))
+
+    def _hit_and_beside(self, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Masks of the grid: the cells (rows, cols), and those in or touching
+        (8-connected) one of them."""
+        shape = (self.frame.height, self.frame.width)
+        hit, beside = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
         if not len(rows):
-            return mask
-        height, width = mask.shape
+            return hit, beside
+        height, width = shape
         # A frame's thousands of hits fall in a few hundred cells.
         cells = np.unique(rows * width + cols)
         rows, cols = cells // width, cells % width
+        hit[rows, cols] = True
         for dr in (-1, 0, 1):
             for dc in (-1, 0, 1):
                 r, c = rows + dr, cols + dc
                 ok = (r >= 0) & (r < height) & (c >= 0) & (c < width)
-                mask[r[ok], c[ok]] = True
-        return mask
+                beside[r[ok], c[ok]] = True
+        return hit, beside
 
     def _hold_beside(self, marks: LayerMarks, points: DepthPoints, now: float) -> None:
         """Stop the age of the marks within BESIDE of the camera that stand lower than its
@@ -230,7 +256,7 @@ class ObstacleLayer:
         # held, they closed the last gap to a target on a table, mrb-07), nor one frame's
         # mark (stereo noise at an edge).
         hold &= ~self.near_prior[rows, cols] & (marks.frames[rows, cols] >= HELD_FRAMES)
-        hold &= self._holds(marks.seen_at[rows, cols], marks.frames[rows, cols], held, now)
+        hold &= self._holds(marks, (rows, cols), now)
         held[hold] = now
 
     def _clear_seen_over(
@@ -239,6 +265,7 @@ class ObstacleLayer:
         points: DepthPoints,
         lengths: np.ndarray,
         steps: np.ndarray,
+        hit_here: np.ndarray,
         beside_hits: np.ndarray,
     ) -> None:
         """Behind each bearing's nearest hit, clear the marks that stand taller than the
@@ -257,7 +284,7 @@ class ObstacleLayer:
         heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
         rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
         passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
-        passed_under &= ~beside_hits[rows, cols]
+        passed_under &= ~self._kept(marks, hit_here, beside_hits, rows, cols)
         self._clear(marks, rows[passed_under], cols[passed_under])
 
     @staticmethod
@@ -279,6 +306,7 @@ class ObstacleLayer:
         marks.seen_from[rows, cols] = np.inf
         marks.first_seen[rows, cols] = -np.inf
         marks.held_at[rows, cols] = -np.inf
+        marks.seen_over[rows, cols] = False
 
     def _cells_in_grid(
         self, xs: np.ndarray, ys: np.ndarray
@@ -293,18 +321,32 @@ class ObstacleLayer:
     def _live(self, now: float, rows: slice | None = None, cols: slice | None = None) -> np.ndarray:
         """Cells whose mark still holds: seen recently, or standing and seen within the
         static memory."""
-        rows, cols = rows or slice(None), cols or slice(None)
-        m = self.marks
-        return self._holds(m.seen_at[rows, cols], m.frames[rows, cols], m.held_at[rows, cols], now)
+        return self._holds(self.marks, (rows or slice(None), cols or slice(None)), now)
 
-    def _holds(
-        self, seen_at: np.ndarray, frames: np.ndarray, held_at: np.ndarray, now: float
-    ) -> np.ndarray:
-        """Whether marks last seen at `seen_at` in `frames` frames, last held beside the
-        camera at `held_at`, still hold at `now`."""
-        age = now - np.maximum(seen_at, held_at)
-        s = self.settings
-        return (age <= s.decay) | ((frames >= s.static_frames) & (age <= s.static_decay))
+    def _holds(self, marks: LayerMarks, where: tuple, now: float) -> np.ndarray:
+        """Whether the marks of the cells `where` (rows, cols: slices or index arrays)
+        still hold at `now`: seen (or held beside the camera) within the decay time, or
+        standing or seen whole and low, and seen within the static memory. A low bag seen
+        in a few frames in passing is below the camera's lowest ray when the robot comes
+        back by it, and its marks lapsed before (ws-10)."""
+        age = now - np.maximum(marks.seen_at[where], marks.held_at[where])
+        lasts = self._stands(marks, where) | self._seen_whole_and_low(marks, where)
+        return (age <= self.settings.decay) | (lasts & (age <= self.settings.static_decay))
+
+    def _stands(self, marks: LayerMarks, where: tuple = (slice(None), slice(None))) -> np.ndarray:
+        """Whether the marks of the cells `where` are of something that stands: seen in
+        `static_frames` frames (a person walking by is in view a second at most)."""
+        return marks.frames[where] >= self.settings.static_frames
+
+    def _seen_whole_and_low(self, marks: LayerMarks, where: tuple) -> np.ndarray:
+        """Whether the marks of the cells `where` are of a thing, not a person: seen in
+        HELD_FRAMES frames with the camera seeing over it, lower than the band's top by
+        LOW_MARGIN (a person seen near fills the image to its top, and seen from afar
+        reaches above the band). Such marks last as standing ones do, but count in plans
+        as what they are, seen a moment only (a box seen so closed a tight way the robot
+        had passed, tea-02)."""
+        low = marks.seen_over[where] & (marks.top[where] <= self.settings.band[1] - LOW_MARGIN)
+        return low & (marks.frames[where] >= HELD_FRAMES)
 
     def marked(
         self,
@@ -335,7 +377,7 @@ class ObstacleLayer:
         if stood_for and fleeting:
             raise ValueError("stood_for picks among what stands: give fleeting=False with it")
         live = self._live(now)
-        stands = self.marks.frames >= self.settings.static_frames
+        stands = self._stands(self.marks)
         if within is not None:
             # Held beside the camera counts as seen: no look from here can renew it.
             recent = (now - np.maximum(self.marks.seen_at, self.marks.held_at)) <= within
