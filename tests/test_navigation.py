@@ -546,27 +546,6 @@ def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(ha
     assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
 
 
-def test_rays_along_a_face_the_frame_hits_do_not_clear_the_face(hall) -> None:
-    """A face lying inside a cell (a chair moved a few centimetres since the map was made):
-    driving along it, the rays pass a centimetre or two in front of it, through its cell. A
-    frame that hits the box keeps the marks in and beside what it hit (tea-09: such rays
-    cleared a moved chair's face and the robot drove into it)."""
-    truth, _ = _with_box(hall, 4.0, 2.375, height=0.9)  # south face y 2.125, in cell 2.09-2.14
-    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
-    for k in range(10):  # seen from afar, at an angle: the face is marked, standing
-        layer.update(_depth_points_at(truth, Pose2D(1.0, 1.2, math.radians(30)), layer), 0.2 * k)
-    row = layer.frame.cell_of(4.0, 2.125)[0]
-    cols = [layer.frame.cell_of(x, 2.125)[1] for x in np.arange(3.8, 4.25, 0.05)]
-    assert layer._live(2.0)[row, cols].all()
-    seen_afar, kept, checked = layer.marks, 0, 0
-    for y, x, yaw in itertools.product((2.095, 2.105), (1.0, 1.8, 2.6, 3.4), (-16, -8, 8, 16)):
-        layer.marks = seen_afar.copy()  # one frame each, from the same marks
-        layer.update(_depth_points_at(truth, Pose2D(x, y, math.radians(yaw)), layer), 2.0)
-        kept += int(layer._live(2.0)[row, cols].sum())
-        checked += len(cols)
-    assert kept >= 0.9 * checked, (kept, checked)  # 0.81 when rays cleared what was hit
-
-
 def test_a_tall_mark_behind_a_box_is_cleared_by_the_rays_seen_over_the_box(hall) -> None:
     """The free space of a bearing ends at its nearest hit (a box), but its rays passing
     over the box go on: a mark behind the box standing taller than the lowest of them (a

@@ -130,14 +130,6 @@ class ObstacleLayer:
         f = self.frame
         half = self.settings.size / 2.0
         ox, oy = points.origin
-        if points.obstacles.size:
-            ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
-            near = ranges <= half
-            hits = points.obstacles[near]
-            hit_rows, hit_cols, hit_ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
-        else:
-            hit_rows = hit_cols = np.zeros(0, dtype=np.int64)
-        hit_here, beside_hits = self._hit_and_beside(hit_rows, hit_cols)
         if points.free_ends.size:
             steps = np.arange(0.0, half, f.resolution)
             lengths, xs, ys = self._along_rays(points.origin, points.free_ends, steps)
@@ -156,42 +148,38 @@ class ObstacleLayer:
             contradicted = ~floor_seen & (
                 marks.top[rows, cols] >= lowest[looked][ok] + SEEN_THROUGH
             )
-            # A ray along a face passes through the face's own cell (a cell is 5 cm, and the
-            # ray a centimetre or two in front of the face): the mark of something that
-            # stands, in or beside what this frame hit, is the better evidence (such rays
-            # cleared a chair moved 8 cm out the moment the robot drove along it, tea-09).
-            # Not a fresh one: noise beside a box, on floor seen free, kept so, was a person
-            # the robot waited for (tea-02). A cell hit in this frame is not cleared by it
-            # either (it holds the face, and the floor before it): seen free so, a face's
-            # cells were taken for something moving there, and never stood.
-            kept = self._kept(marks, hit_here, beside_hits, rows, cols)
-            contradicted &= ~kept
             self._clear(marks, rows[contradicted], cols[contradicted])
-            cleared = floor_seen & ~kept
-            rows, cols = rows[cleared], cols[cleared]
+            rows, cols = rows[floor_seen], cols[floor_seen]
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
-            self._clear_seen_over(marks, points, lengths, steps, hit_here, beside_hits)
+            self._clear_seen_over(marks, points, lengths, steps)
         if points.obstacles.size:
-            rows, cols = hit_rows, hit_cols
+            ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
+            near = ranges <= half
+            hits = points.obstacles[near]
+            rows, cols, ok = self._cells_in_grid(hits[:, 0], hits[:, 1])
             # Once per cell however many points hit it, with the highest of them.
             flat = rows * f.width + cols
             order = np.argsort(flat, kind="stable")
             flat = flat[order]
             first = np.flatnonzero(np.r_[True, flat[1:] != flat[:-1]])
-            highest = np.maximum.reduceat(points.obstacle_heights[near][hit_ok][order], first)
-            over = np.logical_or.reduceat(points.obstacle_seen_over[near][hit_ok][order], first)
-            nearest = np.minimum.reduceat(ranges[near][hit_ok][order], first).astype(np.float32)
+            highest = np.maximum.reduceat(points.obstacle_heights[near][ok][order], first)
+            over = np.logical_or.reduceat(points.obstacle_seen_over[near][ok][order], first)
+            nearest = np.minimum.reduceat(ranges[near][ok][order], first).astype(np.float32)
             rows, cols = flat[first] // f.width, flat[first] % f.width
             # A mark that had lapsed starts its height afresh (a low box where a person
             # once stood must not count as tall).
             lapsed = ~self._holds(marks, (rows, cols), now)
-            marks.seen_over[rows, cols] = (
-                np.where(lapsed, False, marks.seen_over[rows, cols]) | over
-            )
             marks.top[rows, cols] = np.maximum(
                 np.where(lapsed, -np.inf, marks.top[rows, cols]), highest
             )
+            # Seen over, and lower than the camera: a person in view reaches the camera's
+            # own height at any range (its level ray meets them), and the edge of one seen
+            # near, where a column's upper rays pass beside their head, was taken for low
+            # (mrb-04: the marks of a person who had walked on were waited for).
+            seen_over = np.where(lapsed, False, marks.seen_over[rows, cols]) | over
+            low = marks.top[rows, cols] < points.camera_height - LOW_MARGIN
+            marks.seen_over[rows, cols] = seen_over & low
             marks.seen_from[rows, cols] = np.minimum(
                 np.where(lapsed, np.inf, marks.seen_from[rows, cols]), nearest
             )
@@ -205,37 +193,6 @@ class ObstacleLayer:
             )
         self._hold_beside(marks, points, now)
         return marks
-
-    def _kept(
-        self,
-        marks: LayerMarks,
-        hit_here: np.ndarray,
-        beside_hits: np.ndarray,
-        rows: np.ndarray,
-        cols: np.ndarray,
-    ) -> np.ndarray:
-        """Which cells (rows, cols) a ray of this frame may not clear: those the frame hit,
-        and standing marks beside them."""
-        return hit_here[rows, cols] | (beside_hits[rows, cols] & self._stands(marks, (rows, cols)))
-
-    def _hit_and_beside(self, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Masks of the grid: the cells (rows, cols), and those in or touching
-        (8-connected) one of them."""
-        shape = (self.frame.height, self.frame.width)
-        hit, beside = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
-        if not len(rows):
-            return hit, beside
-        height, width = shape
-        # A frame's thousands of hits fall in a few hundred cells.
-        cells = np.unique(rows * width + cols)
-        rows, cols = cells // width, cells % width
-        hit[rows, cols] = True
-        for dr in (-1, 0, 1):
-            for dc in (-1, 0, 1):
-                r, c = rows + dr, cols + dc
-                ok = (r >= 0) & (r < height) & (c >= 0) & (c < width)
-                beside[r[ok], c[ok]] = True
-        return hit, beside
 
     def _hold_beside(self, marks: LayerMarks, points: DepthPoints, now: float) -> None:
         """Stop the age of the marks within BESIDE of the camera that stand lower than its
@@ -260,13 +217,7 @@ class ObstacleLayer:
         held[hold] = now
 
     def _clear_seen_over(
-        self,
-        marks: LayerMarks,
-        points: DepthPoints,
-        lengths: np.ndarray,
-        steps: np.ndarray,
-        hit_here: np.ndarray,
-        beside_hits: np.ndarray,
+        self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
     ) -> None:
         """Behind each bearing's nearest hit, clear the marks that stand taller than the
         lowest ray passing over it, short of that ray's return: the ray would have hit them
@@ -284,7 +235,6 @@ class ObstacleLayer:
         heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
         rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
         passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
-        passed_under &= ~self._kept(marks, hit_here, beside_hits, rows, cols)
         self._clear(marks, rows[passed_under], cols[passed_under])
 
     @staticmethod
