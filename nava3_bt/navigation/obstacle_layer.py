@@ -54,7 +54,8 @@ class LayerMarks:
     # it then drove into them.
     held_at: np.ndarray
     # Whether, since it was last seen free or lapsed, a ray passed over it in a frame that
-    # hit it: the camera saw its top (`ObstacleLayer._seen_whole_and_low`).
+    # hit it, and all it showed stood lower than the camera: the camera saw its top
+    # (`ObstacleLayer._seen_whole_and_low`).
     seen_over: np.ndarray
 
     @classmethod
