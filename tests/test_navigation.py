@@ -634,17 +634,29 @@ def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> 
     minutes, and so do those of a bag the camera saw over in a few frames in passing
     (ws-10: its marks lapsed, and the robot came back by it below the camera's rays)."""
     start = Pose2D(1.0, 2.0, 0.0)
-    cases = {"passer-by": (1.7, 4), "box": (1.7, 10), "bag": (0.36, 3)}
+    # A band reaching above the camera: a person's 1.2 m edge is as low as the band's top
+    # allows, but not lower than the camera, so it does not count as seen whole.
+    cases = {
+        "passer-by": (1.7, 4, 1.2),
+        "box": (1.7, 10, 1.2),
+        "bag": (0.36, 3, 1.2),
+        "edge below a high band": (1.2, 4, 1.6),
+    }
     later, stands = LayerSettings().decay + 3.0, {}  # out of view since then
-    for name, (height, frames) in cases.items():
+    for name, (height, frames, band_top) in cases.items():
         truth, _ = _with_box(hall, 3.0, 2.0, side=0.4, height=height)
-        layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+        layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, band_top)))
         points = _depth_points_at(truth, start, layer)
         for k in range(frames):  # 5 Hz, as the live sensing runs
             layer.update(points, now=0.2 * k)
         assert layer.marked(0.2 * frames).any(), name
         stands[name] = layer.marked(later).any()
-    assert stands == {"passer-by": False, "box": True, "bag": True}
+    assert stands == {
+        "passer-by": False,
+        "box": True,
+        "bag": True,
+        "edge below a high band": False,
+    }
 
 
 def test_marks_that_close_every_way_are_looked_at_again_before_the_goal_is_given_up(

@@ -26,7 +26,7 @@ SEEN_THROUGH = 0.05
 # 1.1 m on) and cannot be seen again from where the robot stands.
 BESIDE = 1.2
 HELD_FRAMES = 2  # a mark seen in one frame only may be stereo noise at an edge: not held
-LOW_MARGIN = 0.1  # m below the band's top: a mark whose top is lower was seen whole
+LOW_MARGIN = 0.1  # m below the band's top and the camera (asked when marked): seen whole
 
 
 @dataclass(frozen=True)
@@ -292,7 +292,8 @@ class ObstacleLayer:
     def _seen_whole_and_low(self, marks: LayerMarks, where: tuple) -> np.ndarray:
         """Whether the marks of the cells `where` are of a thing, not a person: seen in
         HELD_FRAMES frames with the camera seeing over it, lower than the band's top by
-        LOW_MARGIN (a person seen near fills the image to its top, and seen from afar
+        LOW_MARGIN and lower than the camera by as much, asked when the mark is made in
+        `updated` (a person seen near fills the image to its top, and seen from afar
         reaches above the band). Such marks last as standing ones do, but count in plans
         as what they are, seen a moment only (a box seen so closed a tight way the robot
         had passed, tea-02)."""
