@@ -204,6 +204,7 @@ def test_ideal_equals_no_conditions(capsys) -> None:
     assert reports[0]["conditions"] == "ideal" and reports[0]["contacts"] == 0
 
 
+@pytest.mark.realtime
 def test_a_slow_model_changes_nothing_under_realistic_conditions() -> None:
     """How long a model call takes on this machine must not change the episode: under
     conditions the depth frames, the layer and the localiser run beside the tree, and a

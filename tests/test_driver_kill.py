@@ -21,6 +21,8 @@ import pytest
 from nava3_bt.sim_stubs.agilex_can_peer import COMMUNICATION_TIMEOUT, AgileXBasePeer
 from tests.driver_rig import FloorRig, wait_for
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 GROUP = "ff15:7079:7468:6f6e:6465:6d6f:6d63:6173"  # python-can's default IPv6 group
 
 CAN_CHILD = """

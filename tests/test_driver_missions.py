@@ -10,7 +10,11 @@ import pytest
 from nava3_bt.frames import Pose2D
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 
-START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
+# Inside the tea room: a whole mission (reason, drive, scan, point, approach, look)
+# in real time, in about 25 s of it rather than 35 s from the corridor.
+START = Pose2D(12.0, 7.5, 1.57)
 
 
 @pytest.mark.parametrize("robot", ["realman-can", "realman-tcp", "go2"])

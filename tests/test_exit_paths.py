@@ -29,6 +29,8 @@ from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 from tests.test_robot_mission import CanRobot
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
 QUIET = 0.4  # s after the exit in which no command may arrive (the stream sends every 20 ms)
 

@@ -16,6 +16,8 @@ from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.sim_stubs.go2_sport_peer import BALANCE_STAND, STOP_MOVE, Go2SportPeer
 from tests.driver_rig import FloorRig, hold, wait_for
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 DOMAIN = 73  # non-zero: never a real robot's default domain
 LIMITS = BaseLimits(
     max_linear=1.0, max_lateral=0.5, max_angular=1.5, max_linear_accel=2.0, max_angular_accel=4.0

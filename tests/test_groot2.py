@@ -22,12 +22,14 @@ from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.visualisation.tree_catalogue import build_tree, walk
 from nava3_bt.visualisation.tree_export import btcpp_xml
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 pytest.importorskip("behaviortreepy", reason="behaviortreepy is a dev dependency")
 zmq = pytest.importorskip("zmq", reason="pyzmq is a dev dependency")
 
 from nava3_bt.visualisation.groot2_mirror import Groot2Mirror  # noqa: E402
 
-TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)
+IN_TEA_ROOM = Pose2D(12.0, 7.5, 1.57)  # a short mission (25 s of real time)
 PROTOCOL = 2  # groot2_protocol.h kProtocolID
 FULLTREE, STATUS = ord("T"), ord("S")
 # BT.CPP NodeStatus values in the status buffer; the publisher sends 10 + the previous
@@ -132,7 +134,7 @@ def mission_run() -> tuple[SimMission, Recorded, object]:
         SimMissionConfig(
             world="office",
             instruction="I want a cup of coffee",
-            start=TEA_ROOM_DOOR,
+            start=IN_TEA_ROOM,
             variant="no-map",
         )
     )

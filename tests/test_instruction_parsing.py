@@ -38,6 +38,7 @@ def test_the_qualifier_is_the_place_not_the_object(instruction: str, qualifier: 
     assert spatial_qualifier(instruction, OFFICE_PLACES) == qualifier
 
 
+@pytest.mark.realtime
 def test_the_mission_reasoner_has_loaded_everything_before_a_driver_opens() -> None:
     # Loading the parser holds the interpreter for 0.3 s and more: done in the first
     # reasoning step, it starved the CAN driver's feedback and the mission failed as "stale".

@@ -244,6 +244,7 @@ def test_a_scan_without_a_floor_is_refused(tmp_path: Path, capsys) -> None:
     assert "no floor plane found" in capsys.readouterr().err
 
 
+@pytest.mark.realtime
 def test_odometry_is_placed_in_the_map_by_the_profile_origin() -> None:
     """map_from_odom: a driver whose odometry starts at (2, 3) facing +y reports map poses."""
     import can

@@ -18,6 +18,7 @@ CORRIDOR_WEST = Pose2D(3.0, 5.5, 0.0)
 CORRIDOR_EAST = Pose2D(20.0, 5.5, 3.14)
 
 
+@pytest.mark.realtime  # the tick's p99 is timed
 @pytest.mark.parametrize(
     ("instruction", "start", "goals", "target_object", "first_region"),
     [
@@ -53,13 +54,42 @@ def test_the_papers_examples_succeed(
     assert report.tick_p99_ms < 20.0
 
 
-def test_an_object_not_in_the_world_fails_after_every_region_is_searched() -> None:
+# Three rooms off a corridor: every room searched, and each alternative in three, as in the
+# office, in a fifth of its time.
+THREE_ROOMS = """\
+name: three rooms
+areas:
+  - id: tea
+    label: Tea Room
+    polygon: {min: [0.0, 0.0], max: [5.0, 4.0]}
+  - id: meeting
+    label: Meeting Room
+    polygon: {min: [5.0, 0.0], max: [10.0, 4.0]}
+  - id: corridor
+    label: Corridor
+    polygon: {min: [0.0, 4.0], max: [10.0, 5.6]}
+walls:
+  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
+  - {id: east, from: [10.0, 0.0], to: [10.0, 5.6]}
+  - {id: north, from: [10.0, 5.6], to: [0.0, 5.6]}
+  - {id: west, from: [0.0, 5.6], to: [0.0, 0.0]}
+  - {id: rooms, from: [0.0, 4.0], to: [10.0, 4.0], doors: [{at: 2.5, width: 1.0}, {at: 7.5, width: 1.0}]}
+  - {id: between, from: [5.0, 0.0], to: [5.0, 4.0]}
+furniture:
+  - {id: counter, category: counter, pose: [1.0, 1.0, 0], size: [1.2, 0.6, 0.9], color: white}
+  - {id: table, category: table, pose: [7.5, 2.0, 0], size: [1.6, 0.9, 0.75], color: brown}
+spawn_areas:
+  - {label: corridor, polygon: {min: [0.8, 4.4], max: [9.2, 5.2]}}
+"""
+
+
+def test_an_object_not_in_the_world_fails_after_every_region_is_searched(write_world) -> None:
     settings = MissionSettings(waypoints_per_region=1, views_per_scan=4)
     mission = SimMission(
         SimMissionConfig(
-            world="office",
+            world=str(write_world(THREE_ROOMS)),
             instruction="I want to take a bath",
-            start=CORRIDOR_WEST,
+            start=Pose2D(1.0, 4.8, 0.0),
             settings=settings,
         )
     )

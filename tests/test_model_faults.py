@@ -23,6 +23,8 @@ from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.models.registry import load_models_file
 from tests.openai_server import FakeOpenAI
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 START = Pose2D(3.0, 5.5, 0.0)
 KEY = "sk-fault-test-0123456789abcdef"
 INSTRUCTION = "I want a cup of coffee"

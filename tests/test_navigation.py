@@ -1449,6 +1449,7 @@ def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None
     )
 
 
+@pytest.mark.realtime
 def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: Path) -> None:
     conditions = tmp_path / "box.yaml"
     conditions.write_text(

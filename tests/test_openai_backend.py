@@ -25,6 +25,8 @@ from nava3_bt.models.point_parsing import parse_points
 from nava3_bt.models.prompts import GLOBAL, Prompts
 from tests.openai_server import FakeOpenAI
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 KEY = "sk-test-do-not-log"
 REGIONS = [
     RegionOption("Tea Room", "room", ()),

@@ -23,6 +23,8 @@ from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from tests.openai_server import FakeOpenAI
 from tests.point_replies import reply_in
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 START = Pose2D(3.0, 5.5, 0.0)
 
 

@@ -16,6 +16,8 @@ from nava3_bt.drivers.realman_can import RealManCanBase, agilex_database
 from nava3_bt.sim_stubs.agilex_can_peer import AgileXBasePeer
 from tests.driver_rig import FloorRig, hold, wait_for
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 TRACK = 0.55
 LIMITS = BaseLimits(max_linear=0.5, max_angular=1.0, max_linear_accel=1.0, max_angular_accel=2.0)
 _channels = itertools.count()

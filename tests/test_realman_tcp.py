@@ -16,6 +16,8 @@ from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.chassis_tcp_peer import ChassisTcpPeer
 from tests.driver_rig import FloorRig, hold, wait_for
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 LIMITS = BaseLimits(max_linear=0.5, max_angular=1.0, max_linear_accel=1.0, max_angular_accel=2.0)
 
 

@@ -33,7 +33,9 @@ from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 from nava3_bt.visualisation.run_recording import read_recording
 
-TEA_ROOM_DOOR = Pose2D(9.5, 5.6, 1.57)  # a short mission: real time costs test time
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
+IN_TEA_ROOM = Pose2D(12.0, 7.5, 1.57)  # a short mission (25 s): real time costs test time
 GROOT2_PORT = 17781
 
 
@@ -74,7 +76,7 @@ def _cli_robot_run(office_map: Path, *flags: str) -> tuple[int, CanRobot]:
     args = build_parser().parse_args(
         ["run", *robot_flags, "--instruction", "I want a cup of coffee", *flags]
     )
-    robot = CanRobot(TEA_ROOM_DOOR)
+    robot = CanRobot(IN_TEA_ROOM)
     try:
         mission = robot.mission(
             RobotMissionConfig(
@@ -120,7 +122,7 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     assert recording.header["world"] == str(office_map)
     assert recording.end["report"]["success"] is True
     poses = [t["pose"] for t in recording.ticks if "pose" in t]
-    assert poses[0][:2] == pytest.approx([TEA_ROOM_DOOR.x, TEA_ROOM_DOOR.y], abs=0.05)
+    assert poses[0][:2] == pytest.approx([IN_TEA_ROOM.x, IN_TEA_ROOM.y], abs=0.05)
     # The localiser's state rides along: realman-can's default depth-scan, matching, and
     # the angular scale error as a plain number within its cap (its learning is tested in
     # test_navigation.py; a short mission may learn none).

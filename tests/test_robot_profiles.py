@@ -82,6 +82,7 @@ def test_robots_lists_every_profile(capsys) -> None:
         assert f"{name}: " in out
 
 
+@pytest.mark.realtime
 def test_open_base_uses_the_profile_and_rejects_sim(tmp_path: Path) -> None:
     import can
 

@@ -25,6 +25,8 @@ from nava3_bt.ros2.messages import message_types
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 PUBLISHER = textwrap.dedent(
     """
     import math, sys

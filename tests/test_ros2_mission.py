@@ -22,7 +22,11 @@ from nava3_bt.panorama import scan_views
 from nava3_bt.ros2 import mission_topics as mt
 from nava3_bt.ros2.bag import BagRecorder
 
-START = Pose2D(8.7, 5.6, 0.0)  # corridor, south of the tea room door
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
+# Inside the tea room: a whole mission (reason, drive, scan, point, approach, look)
+# in real time, in about 25 s of it rather than 35 s from the corridor.
+START = Pose2D(12.0, 7.5, 1.57)
 
 
 def _types_from_bag(connections) -> object:

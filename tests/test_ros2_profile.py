@@ -12,6 +12,8 @@ from nava3_bt.drivers.robot_profile import builtin_robot_names, load_profile
 from nava3_bt.ros2.settings import MAP_QOS, SENSOR_DATA, check_topic_name
 from nava3_bt.yaml_document import DocumentProblem
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 PROFILE = """\
 name: my-ros-robot
 driver: ros2

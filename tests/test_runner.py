@@ -15,6 +15,8 @@ from nava3_bt.clock import SimClock, WallClock
 from nava3_bt.mission.runner import MissionRunner
 from tests.stubs import StubBase
 
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+
 Status = py_trees.common.Status
 
 
