@@ -4,11 +4,16 @@ A detection from across a room is the weakest claim the search acts on: a small 
 a similar object taken for it ("mug" for "cup"), or a point on nothing. From where
 ApproachToLook brought the robot the target fills more of the view, so the pointer is asked
 again in LookAtTarget's frames; the mission ends only where it points at the same place
-again. Where at least two readable replies say "not visible" or point elsewhere and none
-confirms, the place is rejected (`rejected_targets`: PointTarget drops later detections
-there) and the search goes on. Frames that are no close look (the target out of the image,
-or no nearer than the scan that found it: `close_limit`) and unreadable replies confirm
-nothing and reject nothing: the approach stands, as it would without the check.
+again, and the target is placed where that close look points (`target_position`, for the
+Approach after it): from nearer, with the pose of now, the depth and the pose are better
+than the scan's from across the room (bal-10 under realistic-navigation: the washing
+machine placed from 4 m lay 0.4 m short of its face, and the robot stopped 1.07 m from it,
+the close look pointing at the face itself). Where at least two readable replies say "not
+visible" or point elsewhere and none confirms, the place is rejected (`rejected_targets`:
+PointTarget drops later detections there) and the search goes on. Frames that are no close
+look (the target out of the image, or no nearer than the scan that found it: `close_limit`)
+and unreadable replies confirm nothing and reject nothing: the approach stands, as it would
+without the check.
 """
 
 from __future__ import annotations
@@ -22,7 +27,7 @@ from nava3_bt.behaviours.project_to_world import detection_point, robust_depth, 
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.frames import Pose2D, project_to_pixel, transform_points, world_from_base
 from nava3_bt.models.point_parsing import parse_points
-from nava3_bt.observations import RejectedTarget, ScanView
+from nava3_bt.observations import Detection, RejectedTarget, ScanView
 from nava3_bt.workers import WorkerCall
 
 IMAGE_MARGIN = 20  # px: a target this near the image border is too cut off to check
@@ -69,7 +74,7 @@ class ConfirmTarget(MissionLeaf):
     """Point again in each close view, in turn, until one points where the target was."""
 
     READS = ("goal", "detection", "target_position", "close_views", "rejected_targets")
-    WRITES = ("rejected_targets",)
+    WRITES = ("rejected_targets", "target_position")
 
     def initialise(self) -> None:
         found = detection_point(self.bb.detection)
@@ -121,8 +126,13 @@ class ConfirmTarget(MissionLeaf):
             call.record.outcome = "refused"
             self._counts["said not visible"] += 1
             return Status.RUNNING
-        if self._near_target(view, parsed.points):
+        near = self._near_target(view, parsed.points)
+        if near:
             call.record.outcome = "confirmed"
+            close = Detection(view, self._index - 1, near, self.bb.goal.query, call.record.reply)
+            placed = detection_point(close)
+            if placed is not None:
+                self.bb.target_position = (float(placed[0][0]), float(placed[0][1]))
             self.feedback_message = f"{self.bb.goal.target_object} confirmed close by"
             return Status.SUCCESS
         call.record.outcome = "elsewhere"
@@ -139,19 +149,22 @@ class ConfirmTarget(MissionLeaf):
         here = math.dist((view.pose.x, view.pose.y), self._point[:2])
         return here <= near and shows(view.pose, view.frame, self._point)
 
-    def _near_target(self, view: ScanView, points: tuple[tuple[float, float], ...]) -> bool:
-        """Whether any pointed pixel lies within the consistency distance of the target, in
-        x and y (any, not the mean: a large table is pointed at all over)."""
+    def _near_target(
+        self, view: ScanView, points: tuple[tuple[float, float], ...]
+    ) -> tuple[tuple[float, float], ...]:
+        """The pointed pixels that lie within the consistency distance of the target, in x
+        and y (any one confirms, not their mean: a large table is pointed at all over)."""
         target = self._point[:2]
         distance = self.context.settings.consistency_distance
+        near = []
         for u, v in points:
             depth = robust_depth(view.frame.depth, u, v, window=2)
             if depth is None:
                 continue
             point = world_point(view, u, v, depth)
             if math.dist(point[:2], target) <= distance:
-                return True
-        return False
+                near.append((u, v))
+        return tuple(near)
 
     def _verdict(self, views: int) -> Status:
         counts = {what: n for what, n in self._counts.items() if n}

@@ -122,7 +122,7 @@ KEYS: tuple[KeySpec, ...] = (
     KeySpec(
         "target_position",
         "tuple[float, float] | None",
-        ("ProjectToWorld",),
+        ("ProjectToWorld", "ConfirmTarget"),
         (
             "Approach",
             "ApproachToLook",

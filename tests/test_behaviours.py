@@ -335,6 +335,26 @@ def test_a_target_the_pointer_points_at_again_close_by_is_confirmed(state) -> No
     assert state.rejected_targets == []
 
 
+def test_a_confirmed_target_is_placed_where_the_close_look_points(state) -> None:
+    """From afar the cup was placed 0.3 m short of where it stands (from across a room the
+    depth and the pose are the worse: bal-10); the close look points at it, and the target
+    is placed there, for the Approach after it."""
+    k = make_context().camera.intrinsics
+    centre = f"[({k.cx}, {k.cy})]"  # the image's centre: what is straight ahead
+    ctx = make_context(pointer=ScriptedPointer([centre]))
+    ctx.camera.depth = 1.0
+    state.goal = GOAL
+    state.detection = _detection(ctx, Pose2D(1.0, 1.0, 0.0), [(k.cx, k.cy)])
+    assert run(ProjectToWorld(name="ProjectToWorld", context=ctx), ctx) == Status.SUCCESS
+    far = state.target_position
+    ctx.base._pose = Pose2D(far[0] - 0.7, far[1], 0.0)
+    ctx.camera.depth = 1.0  # the cup's face: 1.0 m ahead of the robot, 0.3 m beyond `far`
+    assert run(LookAtTarget(name="LookAtTarget", context=ctx), ctx) == Status.SUCCESS
+    assert run(ConfirmTarget(name="ConfirmTarget", context=ctx), ctx) == Status.SUCCESS
+    assert [r.outcome for r in ctx.models.records] == ["confirmed"]
+    assert state.target_position == pytest.approx((far[0] + 0.3, far[1]), abs=0.02)
+
+
 def test_a_target_not_there_close_by_is_rejected_and_not_approached_again(state) -> None:
     ctx, status = _close_look(state, ["[]"])
     assert status == Status.FAILURE

@@ -93,16 +93,19 @@ ROUND_SEEN = 0.6  # the fraction of the ring's floor that counts as looked round
 # between a box and a wall), the robot waits, planning again every REPLAN_SECONDS, for up
 # to MOVER_WAIT_SECONDS: given up at once, the goal was lost and, the way being closed for
 # every goal from there, so were all the regions behind the person within a second
-# (mrb-03, realistic-navigation). Waited out at one spot, the next goal from there is not
-# waited for again (WAITED_SPOT m, ROUND_MEMORY s).
+# (mrb-03, realistic-navigation). Waited out at one spot, the next goal this drive is given
+# from there is not waited for again (WAITED_SPOT m, ROUND_MEMORY s).
 REPLAN_SECONDS = 1.0
 WAITED_SPOT = 0.5
 # The planner leaves out the marks by the map's obstacles (a wall seen through a pose error
 # would narrow every door), the follower's arcs keep clear of them: where furniture moved
 # into a gap, the robot stood at it turning for the whole mission, every plan through the
 # gap its arcs refused (mra-06, realistic-navigation). Stalled, it plans from then on with
-# those marks within TIGHT_REACH m of the spot, for STALL_MEMORY s (kept across goals: the
-# next goal's plan went the same way).
+# those marks within TIGHT_REACH m of the spot, for STALL_MEMORY s. These memories (and
+# the waits and looks round below) are the drive's, and the tree builds a drive per goal
+# (each waypoint, each approach): they last one goal and its replans. Kept for the whole
+# mission (2026-12-24, b93-b94), the stall's marks closed every next goal planned from the
+# spot the robot stood in, and ws-02 gave up 40 regions in 2 s.
 TIGHT_REACH = 1.5
 STALL_MEMORY = 120.0
 
@@ -160,7 +163,7 @@ class PathDrive:
         self._replans = 0
         self._best_remaining = math.inf
         self._last_progress = 0.0
-        # Where and when a wait for movers closing the way ran out (kept across goals).
+        # Where and when a wait for movers closing the way ran out (this goal's drive).
         self._waited_out: tuple[float, float, float] | None = None
         self._stalls: list[tuple[float, float, float]] = []  # where and when it stalled, likewise
         self._looked_round_at: tuple[float, float, float] | None = None  # and looked round
@@ -523,8 +526,8 @@ class PathDrive:
 
     def _looked_round(self) -> bool:
         """Whether the floor round the robot was looked at lately (a look round, or the
-        last goal's: the next goal from the same spot need not turn again), and nothing
-        near it was seen only from afar (a door down a corridor seen closed from 5 m: once
+        last goal's on this drive: its next goal from the same spot need not turn again),
+        and nothing near it was seen only from afar (a door down a corridor seen closed from 5 m: once
         by it, the robot had driven past it looking ahead, the ring round it seen, and
         gave the room up without a look at the door)."""
         assert self.layer is not None
