@@ -11,14 +11,15 @@ PYTHON=.venv/bin/python
 [ -x "$PYTHON" ] || { echo "test: no .venv; run bash scripts/setup.sh first" >&2; exit 2; }
 cores=$(nproc 2>/dev/null || echo 1)
 workers=$(( cores < ${NAVA3_TEST_WORKERS:-4} ? cores : ${NAVA3_TEST_WORKERS:-4} ))
-parallel=(-n "$workers")
-[ "$workers" -le 1 ] && parallel=(-p no:xdist)
+# loadgroup: tests in one xdist_group share a worker (the wheel's builds share build/).
+parallel=(-n "$workers" --dist loadgroup)
+[ "$workers" -le 1 ] && parallel=(-n 0)
 
 echo "test: the tests that need no wall-clock time, on $workers worker(s)"
 "$PYTHON" -m pytest -q "${parallel[@]}" -m "not realtime" "$@"
 first=$?
 echo "test: the tests that keep to wall-clock time, alone"
-"$PYTHON" -m pytest -q -p no:xdist -m realtime "$@"
+"$PYTHON" -m pytest -q -m realtime "$@"
 second=$?
 # pytest's 5: no test selected in that part (a -k that matched only the other part).
 [ "$first" -eq 5 ] && [ "$second" -ne 5 ] && first=0

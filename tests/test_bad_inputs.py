@@ -290,6 +290,7 @@ def _argv(argv: list[str], files: dict[str, Path], tmp: Path, office_map: Path) 
     return argv
 
 
+@pytest.mark.realtime  # each case is timed in wall-clock seconds
 @pytest.mark.parametrize(
     ("files", "argv", "problem"), [c[1:] for c in CASES], ids=[c[0] for c in CASES]
 )

@@ -54,8 +54,8 @@ def test_the_papers_examples_succeed(
     assert report.tick_p99_ms < 20.0
 
 
-# Three rooms off a corridor: every room searched, and each alternative in three, as in the
-# office, in a fifth of its time.
+# Three rooms off a corridor, the meeting room large enough to be searched in two parts:
+# every room (part) searched, and each alternative in three, as in the office, in less time.
 THREE_ROOMS = """\
 name: three rooms
 areas:
@@ -64,22 +64,22 @@ areas:
     polygon: {min: [0.0, 0.0], max: [5.0, 4.0]}
   - id: meeting
     label: Meeting Room
-    polygon: {min: [5.0, 0.0], max: [10.0, 4.0]}
+    polygon: {min: [5.0, 0.0], max: [12.0, 4.0]}
   - id: corridor
     label: Corridor
-    polygon: {min: [0.0, 4.0], max: [10.0, 5.6]}
+    polygon: {min: [0.0, 4.0], max: [12.0, 5.6]}
 walls:
-  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
-  - {id: east, from: [10.0, 0.0], to: [10.0, 5.6]}
-  - {id: north, from: [10.0, 5.6], to: [0.0, 5.6]}
+  - {id: south, from: [0.0, 0.0], to: [12.0, 0.0]}
+  - {id: east, from: [12.0, 0.0], to: [12.0, 5.6]}
+  - {id: north, from: [12.0, 5.6], to: [0.0, 5.6]}
   - {id: west, from: [0.0, 5.6], to: [0.0, 0.0]}
-  - {id: rooms, from: [0.0, 4.0], to: [10.0, 4.0], doors: [{at: 2.5, width: 1.0}, {at: 7.5, width: 1.0}]}
+  - {id: rooms, from: [0.0, 4.0], to: [12.0, 4.0], doors: [{at: 2.5, width: 1.0}, {at: 8.5, width: 1.0}]}
   - {id: between, from: [5.0, 0.0], to: [5.0, 4.0]}
 furniture:
   - {id: counter, category: counter, pose: [1.0, 1.0, 0], size: [1.2, 0.6, 0.9], color: white}
-  - {id: table, category: table, pose: [7.5, 2.0, 0], size: [1.6, 0.9, 0.75], color: brown}
+  - {id: table, category: table, pose: [8.5, 2.0, 0], size: [1.6, 0.9, 0.75], color: brown}
 spawn_areas:
-  - {label: corridor, polygon: {min: [0.8, 4.4], max: [9.2, 5.2]}}
+  - {label: corridor, polygon: {min: [0.8, 4.4], max: [11.2, 5.2]}}
 """
 
 
@@ -108,6 +108,7 @@ def test_an_object_not_in_the_world_fails_after_every_region_is_searched(write_w
     def parts(room: str) -> int:
         return max(1, sum(r.level == "part" and r.room == room for r in context.regions))
 
+    assert any(r.level == "part" for r in context.regions)  # a room searched in parts
     assert {room_of(label) for label in report.regions_visited} == rooms
     first = report.regions_visited[: sum(parts(room) for room in rooms)]
     assert {room_of(label) for label in first} == rooms  # every room (part) once, first

@@ -923,8 +923,9 @@ def test_marks_by_the_map_count_in_plans_from_where_the_robot_stalled(write_worl
     left, the footprint's arcs need 0.64): its marks lie by the map's own shelf, which the
     planner leaves out (a wall seen through a pose error would narrow every door), so plans
     go through the gap and the follower's arcs refuse it. Once the robot has stalled by the
-    gap, plans count the marks by the map round that spot, from anywhere, for a while: the
-    next goal's plan goes round by the north gap (mra-06, realistic-navigation: every plan
+    gap, its plans count the marks by the map round that spot, from anywhere, for a while:
+    the same drive's next goal goes round by the north gap (the tree builds a drive per
+    goal, so in a mission this holds for that goal's replans) (mra-06, realistic-navigation: every plan
     went through the gap, and the robot stood at it turning for the whole mission)."""
     world = load_world_file(write_world(GAPPED_HALL))
     moved = _moved(world, ("shelf-south",), -0.13)

@@ -19,6 +19,9 @@ from pathlib import Path
 
 import pytest
 
+# Both build into the checkout's build/ and egg-info: one worker runs them, in turn.
+pytestmark = pytest.mark.xdist_group("wheel-build")
+
 ROOT = Path(__file__).resolve().parents[1]
 DATA_FILES = (
     "sim_stubs/worlds/office.yaml",

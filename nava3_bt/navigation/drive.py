@@ -103,7 +103,7 @@ WAITED_SPOT = 0.5
 # gap its arcs refused (mra-06, realistic-navigation). Stalled, it plans from then on with
 # those marks within TIGHT_REACH m of the spot, for STALL_MEMORY s. These memories (and
 # the waits and looks round below) are the drive's, and the tree builds a drive per goal
-# (each waypoint, each approach): they last one goal and its replans. Kept for the whole
+# (each waypoint, each side an approach tries): they last one goal and its replans. Kept for the whole
 # mission (2026-12-24, b93-b94), the stall's marks closed every next goal planned from the
 # spot the robot stood in, and ws-02 gave up 40 regions in 2 s.
 TIGHT_REACH = 1.5
