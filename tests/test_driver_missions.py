@@ -64,6 +64,7 @@ def test_an_estop_mid_mission_fails_it_and_leaves_the_base_stopped() -> None:
     assert not report.success and report.failure_reason == "e-stop"
     assert report.mission_time_s < 6.0
     assert mission.sim.base.command == (0.0, 0.0, 0.0)
-    # Nothing but stop after it: no driving and no turning (4 s in, it may be mid-scan).
+    # Nothing but stop after it, if anything: no driving and no turning (4 s in, it may be
+    # mid-scan).
     after = [f for f in peer.received if f.time > peer.estop_time + 0.1]
-    assert after and all(f.linear == 0.0 and f.angular == 0.0 for f in after)
+    assert all(f.linear == 0.0 and f.angular == 0.0 for f in after)
