@@ -23,7 +23,12 @@ import math
 import numpy as np
 
 from nava3_bt.behaviours.leaf import MissionLeaf, Status
-from nava3_bt.behaviours.project_to_world import detection_point, robust_depth, world_point
+from nava3_bt.behaviours.project_to_world import (
+    detection_point,
+    project_detection,
+    robust_depth,
+    world_point,
+)
 from nava3_bt.drivers.camera import RGBDFrame
 from nava3_bt.frames import Pose2D, project_to_pixel, transform_points, world_from_base
 from nava3_bt.models.point_parsing import parse_points
@@ -130,9 +135,9 @@ class ConfirmTarget(MissionLeaf):
         if near:
             call.record.outcome = "confirmed"
             close = Detection(view, self._index - 1, near, self.bb.goal.query, call.record.reply)
-            placed = detection_point(close)
+            placed = project_detection(close)
             if placed is not None:
-                self.bb.target_position = (float(placed[0][0]), float(placed[0][1]))
+                self.bb.target_position = placed[:2]
             self.feedback_message = f"{self.bb.goal.target_object} confirmed close by"
             return Status.SUCCESS
         call.record.outcome = "elsewhere"

@@ -9,8 +9,10 @@ set -uo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=.venv/bin/python
 [ -x "$PYTHON" ] || { echo "test: no .venv; run bash scripts/setup.sh first" >&2; exit 2; }
+limit=${NAVA3_TEST_WORKERS:-4}
+[[ "$limit" =~ ^[0-9]+$ ]] || { echo "test: NAVA3_TEST_WORKERS must be a whole number, not '$limit'" >&2; exit 2; }
 cores=$(nproc 2>/dev/null || echo 1)
-workers=$(( cores < ${NAVA3_TEST_WORKERS:-4} ? cores : ${NAVA3_TEST_WORKERS:-4} ))
+workers=$(( cores < limit ? cores : limit ))
 # loadgroup: tests in one xdist_group share a worker (the wheel's builds share build/).
 parallel=(-n "$workers" --dist loadgroup)
 [ "$workers" -le 1 ] && parallel=(-n 0)

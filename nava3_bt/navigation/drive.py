@@ -103,9 +103,9 @@ WAITED_SPOT = 0.5
 # gap its arcs refused (mra-06, realistic-navigation). Stalled, it plans from then on with
 # those marks within TIGHT_REACH m of the spot, for STALL_MEMORY s. These memories (and
 # the waits and looks round below) are the drive's, and the tree builds a drive per goal
-# (each waypoint, each side an approach tries): they last one goal and its replans. Kept for the whole
-# mission (2026-12-24, b93-b94), the stall's marks closed every next goal planned from the
-# spot the robot stood in, and ws-02 gave up 40 regions in 2 s.
+# (each waypoint, each side an approach tries): they last one goal and its replans. Kept
+# for the whole mission (2026-12-24, b93-b94), the stall's marks closed every next goal
+# planned from the spot the robot stood in, and ws-02 gave up 40 regions in 2 s.
 TIGHT_REACH = 1.5
 STALL_MEMORY = 120.0
 
@@ -527,9 +527,9 @@ class PathDrive:
     def _looked_round(self) -> bool:
         """Whether the floor round the robot was looked at lately (a look round, or the
         last goal's on this drive: its next goal from the same spot need not turn again),
-        and nothing near it was seen only from afar (a door down a corridor seen closed from 5 m: once
-        by it, the robot had driven past it looking ahead, the ring round it seen, and
-        gave the room up without a look at the door)."""
+        and nothing near it was seen only from afar (a door down a corridor seen closed
+        from 5 m: once by it, the robot had driven past it looking ahead, the ring round it
+        seen, and gave the room up without a look at the door)."""
         assert self.layer is not None
         pose, now = self.base.pose(), self.clock.now()
         if self._looked_round_at is not None:
