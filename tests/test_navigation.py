@@ -944,6 +944,44 @@ def test_marks_by_the_map_count_in_plans_from_where_the_robot_stalled(write_worl
     assert round_ and _crossing(round_, 5.0) > 5.0  # by the north gap
 
 
+def test_the_planner_keeps_from_unmapped_marks_the_margin_the_arcs_keep(hall) -> None:
+    """Live marks across the hall leave two gaps: 0.85 m between mark centres near the
+    start, 1.2 m further round. The follower's arcs keep UNMAPPED_MARGIN more from such
+    marks than from the map, and so does the planner: it goes by the wide gap, 0.45 m from
+    every mark. Planned at its bare clearance through the narrow one, the path left the
+    follower 5 mm to track it by, and the robot stalled there, turning, until it gave the
+    goal up (bal-05, realistic-navigation). With the wide gap closed too, it plans through
+    the narrow one at its bare clearance: kept always, the margin closed ways the follower
+    passed (mrb-10)."""
+    from nava3_bt.navigation.obstacle_layer import UNMAPPED_MARGIN
+
+    rig = Rig(hall, start=Pose2D(3.0, 1.0, 0.0))
+    frame, marks = rig.layer.frame, rig.layer.marks
+    narrow, col = frame.cell_of(5.0, 1.0)
+    wide, _ = frame.cell_of(5.0, 3.0)
+
+    def mark(rows) -> None:
+        for row in rows:
+            marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 1.0
+
+    # Cells free between the marks: 16 (0.85 m centre to centre) and 23 (1.2 m).
+    free = set(range(narrow - 8, narrow + 8)) | set(range(wide - 11, wide + 12))
+    mark(set(range(frame.cell_of(5.0, 0.3)[0], frame.cell_of(5.0, 3.75)[0])) - free)
+    path = rig.drive._plan((3.0, 1.0), (7.0, 1.0), 0.0).path
+    assert path is not None
+    assert _crossing(path, 5.0) > 2.5  # by the wide gap
+    centres = frame.centres_of(*np.nonzero(rig.layer.marked(0.0)))
+    clearance = rig.drive.planner.settings.robot_radius + rig.drive.planner.settings.safety_margin
+    for x, y in path:
+        nearest = float(np.hypot(centres[:, 0] - x, centres[:, 1] - y).min())
+        assert nearest >= clearance + UNMAPPED_MARGIN - 1e-6, (x, y, nearest)
+    mark(range(wide - 11, wide + 12))
+    path = rig.drive._plan((3.0, 1.0), (7.0, 1.0), 0.0).path
+    assert path is not None
+    assert _crossing(path, 5.0) < 1.5  # by the narrow one
+    rig.compute.shutdown()
+
+
 def _crossing(path: list[tuple[float, float]], x: float) -> float:
     """The y at which a path first passes `x`."""
     return next(py for px, py in path if px >= x)

@@ -19,7 +19,7 @@ from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.frames import Pose2D, wrap_angle
 from nava3_bt.mapping.grid import FREE
 from nava3_bt.navigation.grid_planner import GridPlanner
-from nava3_bt.navigation.obstacle_layer import Disc, ObstacleLayer
+from nava3_bt.navigation.obstacle_layer import UNMAPPED_MARGIN, Disc, ObstacleLayer
 from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.workers import WorkerCall, WorkerPool
 
@@ -57,13 +57,7 @@ OUT_OF_VIEW_DOUBT = 60.0
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
-# m more for the live marks away from the map (an unmapped box, a bag, a person): the layer
-# holds only the faces the camera saw, and the corner of a box turned away or the side of a
-# bag passed by is not there. At 0.02 m, 8 of 250 realistic-navigation episodes (b26)
-# touched such a thing beside the robot while the layer had it. Not for the map's own
-# obstacles (the planner keeps only 0.1 m from them: a wider margin refused the paths it
-# planned through doors).
-UNMAPPED_MARGIN = 0.05
+# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner keeps them).
 # A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
 # cell is grown by half a cell (`_square_distances`). A mark on a mapped obstacle's face (in
 # a cell touching one of its cells: half of a face's points fall in the free cell beyond
@@ -215,8 +209,10 @@ class PathDrive:
         """On the prior map, or the prior map with the live layer's marks (worker thread)."""
         if self.layer is None:
             return Plan(self.planner.plan(start, goal))
-        # Around everything the layer remembers, grown by the depth of its unseen far sides;
-        # failing that (a box in a corridor closes it so), around the marks as seen; then
+        # Around everything the layer remembers, grown by the depth of its unseen far sides
+        # and the arcs' UNMAPPED_MARGIN; failing that (a box in a corridor closes it so),
+        # around the marks as seen, with the margin, then without it (the follower's arcs
+        # may still pass where only such a gap leads on); then
         # around what stands and what it saw in the last moment (a person who walked by
         # leaves a trail of marks until they decay or a ray passes over them). Never
         # around less: a path through a box out of view leads the robot up to it to wait
@@ -231,15 +227,16 @@ class PathDrive:
         # the last one's (nothing seen only from afar) is not planned again: building a
         # planner on the whole grid is most of a plan's cost.
         tried: np.ndarray | None = None
-        for memory, unseen, standing, seen_near in (
-            (None, True, False, None),
-            (None, False, False, None),
-            (RECENT_SECONDS, False, True, None),
-            (RECENT_SECONDS, False, True, (*start, SEEN_NEAR)),
+        for memory, unseen, standing, seen_near, margin in (
+            (None, True, False, None, True),
+            (None, False, False, None, True),
+            (None, False, False, None, False),
+            (RECENT_SECONDS, False, True, None, False),
+            (RECENT_SECONDS, False, True, (*start, SEEN_NEAR), False),
         ):
             grid = self.layer.fused(
                 now, within=memory, unseen=unseen, standing=standing, seen_near=seen_near,
-                seen_within=OUT_OF_VIEW_DOUBT, by_map=by_map,
+                seen_within=OUT_OF_VIEW_DOUBT, by_map=by_map, margin=margin,
             )  # fmt: skip
             if tried is not None and np.array_equal(grid.data, tried):
                 continue
@@ -256,6 +253,7 @@ class PathDrive:
         settled = self.layer.fused(
             now, unseen=False, fleeting=False, stood_for=MOVER_WAIT_SECONDS,
             seen_near=(*start, SEEN_NEAR), seen_within=OUT_OF_VIEW_DOUBT, by_map=by_map,
+            margin=False,
         )  # fmt: skip
         movers = bool(GridPlanner(settled, self.planner.settings).plan(start, goal))
         return Plan(None, closed_by_marks=True, closed_by_movers=movers)

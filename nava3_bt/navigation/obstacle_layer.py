@@ -27,6 +27,18 @@ SEEN_THROUGH = 0.05
 BESIDE = 1.2
 HELD_FRAMES = 2  # a mark seen in one frame only may be stereo noise at an edge: not held
 LOW_MARGIN = 0.1  # m below the band's top and the camera (asked when marked): seen whole
+# m more that both the planner and the follower's arcs keep from the live marks away from
+# the map (an unmapped box, a bag, a person): the layer holds only the faces the camera
+# saw, and the corner of a box turned away or the side of a bag passed by is not there. At
+# 0.02 m, 8 of 250 realistic-navigation episodes (b26) touched such a thing beside the robot
+# while the layer had it. One margin for both: kept by the arcs alone, a gap the planner
+# passed at its own clearance left the follower 5 mm to track it by, and the robot stalled
+# there, turning, until it gave the goal up (bal-05, mra-04, realistic-navigation). But the
+# planner falls back to its bare clearance where only such a gap leads on: kept always, the
+# margin closed the ways between a meeting room's chairs and boxes that the follower passed
+# (mrb-10, mra-09). Not for the map's own obstacles (the planner keeps only 0.1 m from them:
+# a wider margin refused the paths it planned through doors).
+UNMAPPED_MARGIN = 0.05
 
 
 @dataclass(frozen=True)
@@ -376,19 +388,28 @@ class ObstacleLayer:
         seen_near: Disc | None = None,
         seen_within: float = math.inf,
         by_map: Sequence[Disc] = (),
+        margin: bool = True,
     ) -> OccupancyGrid:
         """The prior map with the live marks drawn in: what the planner plans on. `unseen`:
-        grow the marks by the unseen depth (their far sides were not seen); `within`,
-        `standing`, `fleeting`, `stood_for`, `seen_near`, `seen_within` and `by_map`
-        as in `marked`."""
+        grow the marks by the unseen depth (their far sides were not seen); `margin`: grow
+        those away from the map by UNMAPPED_MARGIN more; `within`, `standing`, `fleeting`,
+        `stood_for`, `seen_near`, `seen_within` and `by_map` as in `marked`."""
         data = self.prior.data.copy()
         grow = round(self.settings.unseen_depth / self.frame.resolution) if unseen else 0
+        # At least the arcs' margin: on a coarser map, a whole cell.
+        extra = math.ceil(UNMAPPED_MARGIN / self.frame.resolution - 1e-9) if margin else 0
         marked = self.marked(
             now, within, standing=standing, fleeting=fleeting, stood_for=stood_for,
             seen_near=seen_near, seen_within=seen_within, by_map=by_map,
         )  # fmt: skip
-        if grow > 0 and marked.any():
-            marked = ndimage.binary_dilation(marked, iterations=grow)
+        if marked.any():
+            # The marks by the map's obstacles (counted where the robot stalled) are the
+            # map's faces: the planner's own margin from the map is enough for them.
+            away = marked & ~self.near_prior
+            if grow > 0:
+                marked = ndimage.binary_dilation(marked, iterations=grow)
+            if extra > 0 and away.any():
+                marked |= ndimage.binary_dilation(away, iterations=grow + extra)
         data[marked] = OCCUPIED
         return OccupancyGrid(data=data, frame=self.frame)
 
