@@ -39,7 +39,7 @@ from nava3_bt.navigation.localisation import (
     _inverse,
     match_scan,
 )
-from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
+from nava3_bt.navigation.obstacle_layer import UNMAPPED_MARGIN, LayerSettings, ObstacleLayer
 from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.sim_stubs.conditions import PeopleCondition, Span, load_conditions
 from nava3_bt.sim_stubs.people import Crowd, Person
@@ -953,8 +953,6 @@ def test_the_planner_keeps_from_unmapped_marks_the_margin_the_arcs_keep(hall) ->
     goal up (bal-05, realistic-navigation). With the wide gap closed too, it plans through
     the narrow one at its bare clearance: kept always, the margin closed ways the follower
     passed (mrb-10)."""
-    from nava3_bt.navigation.obstacle_layer import UNMAPPED_MARGIN
-
     rig = Rig(hall, start=Pose2D(3.0, 1.0, 0.0))
     frame, marks = rig.layer.frame, rig.layer.marks
     narrow, col = frame.cell_of(5.0, 1.0)

@@ -57,7 +57,7 @@ OUT_OF_VIEW_DOUBT = 60.0
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
-# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner keeps them).
+# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner's first plans).
 # A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
 # cell is grown by half a cell (`_square_distances`). A mark on a mapped obstacle's face (in
 # a cell touching one of its cells: half of a face's points fall in the free cell beyond

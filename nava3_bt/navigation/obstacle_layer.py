@@ -405,11 +405,12 @@ class ObstacleLayer:
         if marked.any():
             # The marks by the map's obstacles (counted where the robot stalled) are the
             # map's faces: the planner's own margin from the map is enough for them.
+            # Grown by `extra` first, then all by `grow`: one dilation of the whole grid.
             away = marked & ~self.near_prior
+            if extra > 0 and away.any():
+                marked |= ndimage.binary_dilation(away, iterations=extra)
             if grow > 0:
                 marked = ndimage.binary_dilation(marked, iterations=grow)
-            if extra > 0 and away.any():
-                marked |= ndimage.binary_dilation(away, iterations=grow + extra)
         data[marked] = OCCUPIED
         return OccupancyGrid(data=data, frame=self.frame)
 
