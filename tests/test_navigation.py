@@ -980,6 +980,32 @@ def test_the_planner_keeps_from_unmapped_marks_the_margin_the_arcs_keep(hall) ->
     rig.compute.shutdown()
 
 
+def test_the_arcs_follow_a_plan_through_the_only_gap_at_its_bare_clearance(write_world) -> None:
+    """A box the map lacks leaves the corridor one gap, 0.85 m to the wall: too narrow for
+    UNMAPPED_MARGIN beyond the planner's clearance, so the plan through it keeps the bare
+    clearance. Its arcs do too: kept the margin, they refused every arc into the gap and the
+    robot turned on the spot before it until it gave the goal up (mrb-06, realistic-navigation)."""
+    world = load_world_file(write_world(CORRIDOR))
+    box = Solid(
+        id="unmapped/box1", category="cardboard box", kind="furniture",
+        box=Box(6.0, 0.575, 0.0, 0.0, (0.5, 1.15, 0.6)), color=(0.62, 0.46, 0.30),
+    )  # fmt: skip
+    truth = dataclasses.replace(world, solids=(*world.solids, box))
+    rig = Rig(world, truth, start=Pose2D(2.0, 1.0, 0.0))
+    footprint = box.footprint()
+    gaps = []
+
+    def watch() -> None:
+        pose = rig.sim.base.true_pose()
+        gaps.append(footprint.distance(Point(pose.x, pose.y)) - 0.3)
+
+    status = rig.go((10.0, 1.0), 90.0, watch)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert min(gaps) > 0.03  # it passed the box, not touched it
+    assert not any(m.startswith("stalled") for m in rig.messages)
+
+
 def _crossing(path: list[tuple[float, float]], x: float) -> float:
     """The y at which a path first passes `x`."""
     return next(py for px, py in path if px >= x)

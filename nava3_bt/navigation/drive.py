@@ -57,7 +57,10 @@ OUT_OF_VIEW_DOUBT = 60.0
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
-# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner's first plans).
+# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner's first plans;
+# where only a narrower gap leads on, the plan through it keeps the bare clearance, and so do
+# the arcs that follow it: kept, the margin refused every arc into the gap and the robot
+# turned on the spot before it, mrb-06 s0 by an unmapped chair 0.8 m from a wall).
 # A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
 # cell is grown by half a cell (`_square_distances`). A mark on a mapped obstacle's face (in
 # a cell touching one of its cells: half of a face's points fall in the free cell beyond
@@ -109,6 +112,9 @@ class Plan:
     path: list[Point2] | None
     closed_by_marks: bool = False  # no path, but the prior map alone has one
     closed_by_movers: bool = False  # and one round the marks of what stands
+    # Whether it keeps UNMAPPED_MARGIN from the live marks away from the map; a fallback's
+    # path keeps only the bare clearance from them, and so do the arcs that follow it.
+    margin: bool = True
 
 
 @dataclass
@@ -145,6 +151,7 @@ class PathDrive:
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
+        self._unmapped_margin = UNMAPPED_MARGIN  # the arcs' (the plan followed keeps it or not)
         self._forget_checks()
         self.base = base
         self.planner = planner
@@ -243,7 +250,7 @@ class PathDrive:
             tried = grid.data
             path = GridPlanner(grid, self.planner.settings).plan(start, goal)
             if path:
-                return Plan(path)
+                return Plan(path, margin=margin)
         if not self.planner.plan(start, goal):
             return Plan(None)
         # What closes the way only since a moment ago may be a person who stopped there:
@@ -289,6 +296,7 @@ class PathDrive:
                 )
             self._movers_since = None
             self._follower = PurePursuit(plan.path)
+            self._unmapped_margin = UNMAPPED_MARGIN if plan.margin else 0.0
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
@@ -396,8 +404,8 @@ class PathDrive:
         the follower steers anew every tick, and a constant arc carried farther curls into
         walls it never drives to. An arc may not come nearer a mapped obstacle or a live
         mark (those by the map's obstacles included; those away from it count
-        UNMAPPED_MARGIN nearer, those on a mapped face as their bare cells) than
-        `_arc_limit`."""
+        UNMAPPED_MARGIN nearer when the plan kept it, those on a mapped face as their bare
+        cells) than `_arc_limit`."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
         arc = self._arc(pose, linear, angular, length)
         return float(_square_distances(arc, *solids, self._cell).min())
@@ -438,8 +446,9 @@ class PathDrive:
     def _solids_near(self, pose: Pose2D, now: float) -> Solids:
         """Centres (N, 2) of the cells an arc from `pose` could come near, the map's
         non-free cells and the live marks (by the map's obstacles too), read once; and how
-        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map, half a
-        cell less for one on a mapped obstacle's face (MARK_IN_CELL)."""
+        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map (none
+        when the plan followed could not keep it), half a cell less for one on a mapped
+        obstacle's face (MARK_IN_CELL)."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
@@ -460,7 +469,7 @@ class PathDrive:
         unmapped = self.layer.away_from_map(marks)
         face_farther = np.where(self.layer.on_face(marks), -MARK_IN_CELL * self._cell, 0.0)
         nearer = np.concatenate(
-            [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, face_farther)]
+            [np.zeros(len(mapped)), np.where(unmapped, self._unmapped_margin, face_farther)]
         )
         return np.concatenate([mapped, marks]), nearer
 
