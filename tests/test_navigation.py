@@ -983,8 +983,9 @@ def test_the_planner_keeps_from_unmapped_marks_the_margin_the_arcs_keep(hall) ->
 def test_the_arcs_follow_a_plan_through_the_only_gap_at_its_bare_clearance(write_world) -> None:
     """A box the map lacks leaves the corridor one gap, 0.85 m to the wall: too narrow for
     UNMAPPED_MARGIN beyond the planner's clearance, so the plan through it keeps the bare
-    clearance. Its arcs do too: kept the margin, they refused every arc into the gap and the
-    robot turned on the spot before it until it gave the goal up (mrb-06, realistic-navigation)."""
+    clearance. The follower squeezes through, slowly, at the bare clearance too: keeping the
+    margin, its arcs refused every arc into the gap and the robot turned on the spot before
+    it until it gave the goal up (mrb-06, realistic-navigation)."""
     world = load_world_file(write_world(CORRIDOR))
     box = Solid(
         id="unmapped/box1", category="cardboard box", kind="furniture",

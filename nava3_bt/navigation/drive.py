@@ -57,10 +57,7 @@ OUT_OF_VIEW_DOUBT = 60.0
 # this long (beside the robot at the start, on the outside of a turn), the robot turns on
 # the spot to look (a round base sweeps nothing new turning in place).
 ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this close, no closer
-# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner's first plans;
-# where only a narrower gap leads on, the plan through it keeps the bare clearance, and so do
-# the arcs that follow it: kept, the margin refused every arc into the gap and the robot
-# turned on the spot before it, mrb-06 s0 by an unmapped chair 0.8 m from a wall).
+# (and live marks away from the map UNMAPPED_MARGIN farther, as the planner's first plans).
 # A mark is where depth saw a surface, so what it holds lies within its own cell; a mapped
 # cell is grown by half a cell (`_square_distances`). A mark on a mapped obstacle's face (in
 # a cell touching one of its cells: half of a face's points fall in the free cell beyond
@@ -71,6 +68,15 @@ ARC_MARGIN = 0.02  # m: the arc a command drives may pass mapped obstacles this 
 # by the map (furniture moved a few centimetres: a chair moved 7 cm was touched, tea-09)
 # stay grown.
 MARK_IN_CELL = 0.5  # cells
+# Where only a gap narrower than the planner's clearance plus UNMAPPED_MARGIN leads on (an
+# unmapped chair 0.8 m from a wall: mrb-06 s0), the plan through it keeps the bare
+# clearance and the arcs, keeping the margin, refused every arc into it: the robot turned
+# on the spot before it until the goal was given up. There the follower's arc may keep
+# only the bare clearance from those marks too, slowly and near straight: the margin is
+# for the faces the camera never saw, which a hard turn swings into (the same arcs at the
+# follower's speed, through every such plan, touched two unmapped boxes in 26 episodes).
+SQUEEZE_SPEED = 0.15  # m/s
+SQUEEZE_CURVATURE = 1.0  # 1/m: turning no tighter than a 1 m radius
 ARC_STEP = 0.1  # s between the poses checked along it
 ARC_HORIZON = 3.0  # s: the longest an arc is followed while the base's velocity ramps
 REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
@@ -151,7 +157,7 @@ class PathDrive:
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
-        self._unmapped_margin = UNMAPPED_MARGIN  # the arcs' (the plan followed keeps it or not)
+        self._plan_margin = True  # whether the path followed keeps UNMAPPED_MARGIN (Plan)
         self._forget_checks()
         self.base = base
         self.planner = planner
@@ -296,7 +302,7 @@ class PathDrive:
                 )
             self._movers_since = None
             self._follower = PurePursuit(plan.path)
-            self._unmapped_margin = UNMAPPED_MARGIN if plan.margin else 0.0
+            self._plan_margin = plan.margin
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
@@ -362,6 +368,9 @@ class PathDrive:
             limit = self._arc_limit(pose, solids)
             if self._arc_clearance(pose, linear, angular, remaining, solids) < limit:
                 refused = solids, limit
+                squeeze = self._squeeze(pose, linear, angular, remaining, solids)
+                if squeeze is not None:
+                    (linear, angular), refused = squeeze, None
         if refused is not None:
             linear, angular = self._rejoin(pose, linear, remaining, *refused)
         else:
@@ -404,8 +413,8 @@ class PathDrive:
         the follower steers anew every tick, and a constant arc carried farther curls into
         walls it never drives to. An arc may not come nearer a mapped obstacle or a live
         mark (those by the map's obstacles included; those away from it count
-        UNMAPPED_MARGIN nearer when the plan kept it, those on a mapped face as their bare
-        cells) than `_arc_limit`."""
+        UNMAPPED_MARGIN nearer, those on a mapped face as their bare cells) than
+        `_arc_limit`."""
         length = min(remaining, linear**2 / (2.0 * DECELERATION) + 0.05)
         arc = self._arc(pose, linear, angular, length)
         return float(_square_distances(arc, *solids, self._cell).min())
@@ -446,9 +455,8 @@ class PathDrive:
     def _solids_near(self, pose: Pose2D, now: float) -> Solids:
         """Centres (N, 2) of the cells an arc from `pose` could come near, the map's
         non-free cells and the live marks (by the map's obstacles too), read once; and how
-        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map (none
-        when the plan followed could not keep it), half a cell less for one on a mapped
-        obstacle's face (MARK_IN_CELL)."""
+        much nearer each counts (N,): UNMAPPED_MARGIN for a mark away from the map, half a
+        cell less for one on a mapped obstacle's face (MARK_IN_CELL)."""
         reach = (
             self._follower.settings.max_linear**2 / (2.0 * DECELERATION)
             + 0.05
@@ -469,9 +477,24 @@ class PathDrive:
         unmapped = self.layer.away_from_map(marks)
         face_farther = np.where(self.layer.on_face(marks), -MARK_IN_CELL * self._cell, 0.0)
         nearer = np.concatenate(
-            [np.zeros(len(mapped)), np.where(unmapped, self._unmapped_margin, face_farther)]
+            [np.zeros(len(mapped)), np.where(unmapped, UNMAPPED_MARGIN, face_farther)]
         )
         return np.concatenate([mapped, marks]), nearer
+
+    def _squeeze(
+        self, pose: Pose2D, linear: float, angular: float, remaining: float, solids: Solids
+    ) -> tuple[float, float] | None:
+        """Where the plan could not keep UNMAPPED_MARGIN from the marks away from the map
+        (the only gap on is narrower), the follower's arc slowed to SQUEEZE_SPEED, if it
+        keeps the bare clearance from them and bends no more than SQUEEZE_CURVATURE."""
+        if self._plan_margin or abs(angular) > SQUEEZE_CURVATURE * linear:
+            return None
+        bare = (solids[0], np.minimum(solids[1], 0.0))  # the unmapped marks' margin left out
+        speed = min(linear, SQUEEZE_SPEED)
+        turn = angular * speed / linear  # the same curvature, slower
+        if self._arc_clearance(pose, speed, turn, remaining, bare) < self._arc_limit(pose, bare):
+            return None
+        return speed, turn
 
     def _rejoin(
         self, pose: Pose2D, linear: float, remaining: float, solids: Solids, limit: float
