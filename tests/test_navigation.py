@@ -166,27 +166,35 @@ class Rig:
         return status
 
 
-def _with_box(world, x: float, y: float, side: float = 0.5, height: float = 0.6):
+def _with_box(world, x: float, y: float, side: float = 0.5, height: float = 0.6, size=None):
+    """The world with a box the map lacks at (x, y): a cube of `side` by `height`, or `size`."""
     box = Solid(
         id="unmapped/box1",
         category="cardboard box",
         kind="furniture",
-        box=Box(x, y, 0.0, 0.0, (side, side, height)),
+        box=Box(x, y, 0.0, 0.0, size or (side, side, height)),
         color=(0.62, 0.46, 0.30),
     )
     return dataclasses.replace(world, solids=(*world.solids, box)), box
 
 
-def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_around(hall) -> None:
-    truth, box = _with_box(hall, 5.0, 2.0)
-    rig = Rig(hall, truth)
-    footprint = box.footprint()
-    gaps = []
+def _gaps_to(rig: Rig, solid: Solid):
+    """A list, and a watch that appends to it at every step the gap (m) between the true
+    footprint and `solid`."""
+    footprint = solid.footprint()
+    gaps: list[float] = []
 
     def watch() -> None:
         pose = rig.sim.base.true_pose()
         gaps.append(footprint.distance(Point(pose.x, pose.y)) - 0.3)
 
+    return gaps, watch
+
+
+def test_an_unmapped_box_on_the_planned_path_is_seen_stopped_for_and_driven_around(hall) -> None:
+    truth, box = _with_box(hall, 5.0, 2.0)
+    rig = Rig(hall, truth)
+    gaps, watch = _gaps_to(rig, box)
     status = rig.go((9.0, 2.0), 90.0, watch)
     assert status == Status.SUCCESS, rig.messages[-5:]
     assert rig.sim.base.contacts == 0
@@ -987,19 +995,9 @@ def test_the_arcs_follow_a_plan_through_the_only_gap_at_its_bare_clearance(write
     margin, its arcs refused every arc into the gap and the robot turned on the spot before
     it until it gave the goal up (mrb-06, realistic-navigation)."""
     world = load_world_file(write_world(CORRIDOR))
-    box = Solid(
-        id="unmapped/box1", category="cardboard box", kind="furniture",
-        box=Box(6.0, 0.575, 0.0, 0.0, (0.5, 1.15, 0.6)), color=(0.62, 0.46, 0.30),
-    )  # fmt: skip
-    truth = dataclasses.replace(world, solids=(*world.solids, box))
+    truth, box = _with_box(world, 6.0, 0.575, size=(0.5, 1.15, 0.6))
     rig = Rig(world, truth, start=Pose2D(2.0, 1.0, 0.0))
-    footprint = box.footprint()
-    gaps = []
-
-    def watch() -> None:
-        pose = rig.sim.base.true_pose()
-        gaps.append(footprint.distance(Point(pose.x, pose.y)) - 0.3)
-
+    gaps, watch = _gaps_to(rig, box)
     status = rig.go((10.0, 1.0), 90.0, watch)
     assert status == Status.SUCCESS, rig.messages[-5:]
     assert rig.sim.base.contacts == 0
