@@ -166,7 +166,14 @@ class Rig:
         return status
 
 
-def _with_box(world, x: float, y: float, side: float = 0.5, height: float = 0.6, size=None):
+def _with_box(
+    world,
+    x: float,
+    y: float,
+    side: float = 0.5,
+    height: float = 0.6,
+    size: tuple[float, float, float] | None = None,
+):
     """The world with a box the map lacks at (x, y): a cube of `side` by `height`, or `size`."""
     box = Solid(
         id="unmapped/box1",

@@ -119,7 +119,8 @@ class Plan:
     closed_by_marks: bool = False  # no path, but the prior map alone has one
     closed_by_movers: bool = False  # and one round the marks of what stands
     # Whether it keeps UNMAPPED_MARGIN from the live marks away from the map; a fallback's
-    # path keeps only the bare clearance from them, and so do the arcs that follow it.
+    # path keeps only the bare clearance from them, and the follower may squeeze through
+    # at that clearance (PathDrive._squeeze).
     margin: bool = True
 
 
