@@ -311,14 +311,16 @@ def test_the_base_brakes_while_a_new_path_is_planned(hall) -> None:
 
 
 def test_an_approach_blocked_by_an_unmapped_box_is_made_from_another_side(hall) -> None:
-    """The nearest stand-off pose in front of the cabinet has a box on it: the drive gives
-    up on that side, and the approach comes at the target from another."""
+    """The nearest stand-off pose in front of the cabinet has a box on it, too wide for a
+    plan to end beside it (a 0.45 m one leaves a stand-off 0.35 m from its marks, which the
+    last plan the drive tries reaches): the drive gives up on that side, and the approach
+    comes at the target from another."""
     target = (5.0, 3.25)  # on the cabinet's front
     rig = Rig(hall)
     context = rig.context()
     probe = Approach(name="probe", context=context)
     first = probe._standoffs(target, (1.0, 2.0), rig.drive.planner, probe._tiers())[0]
-    truth, box = _with_box(hall, *first, side=0.45)
+    truth, box = _with_box(hall, *first, side=0.7)
     rig = Rig(hall, truth)
     context = rig.context()
     py_trees.tests.clear_blackboard()
@@ -647,19 +649,22 @@ def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> 
     """Cells hit in a few frames (a person walking by, where the floor had not been seen
     free: person-sized, 1.7 m) lapse with the decay; cells hit for seconds (a box) stand for
     minutes, and so do those of a bag the camera saw over in a few frames in passing
-    (ws-10: its marks lapsed, and the robot came back by it below the camera's rays)."""
+    (ws-10: its marks lapsed, and the robot came back by it below the camera's rays), but
+    not if it saw them only from afar (SEEN_NEAR: a box's far top edge seen in two frames
+    from 4.4 m, 0.2 m off through the pose error, closed a corridor for minutes, bal-02)."""
     start = Pose2D(1.0, 2.0, 0.0)
     # A band reaching above the camera: a person's 1.2 m edge is as low as the band's top
     # allows, but not lower than the camera, so it does not count as seen whole.
     cases = {
-        "passer-by": (1.7, 4, 1.2),
-        "box": (1.7, 10, 1.2),
-        "bag": (0.36, 3, 1.2),
-        "edge below a high band": (1.2, 4, 1.6),
+        "passer-by": (1.7, 4, 1.2, 3.0),
+        "box": (1.7, 10, 1.2, 3.0),
+        "bag": (0.36, 3, 1.2, 3.0),
+        "edge below a high band": (1.2, 4, 1.6, 3.0),
+        "bag seen from afar": (0.36, 3, 1.2, 4.6),  # its face 3.4 m from the camera
     }
     later, stands = LayerSettings().decay + 3.0, {}  # out of view since then
-    for name, (height, frames, band_top) in cases.items():
-        truth, _ = _with_box(hall, 3.0, 2.0, side=0.4, height=height)
+    for name, (height, frames, band_top, x) in cases.items():
+        truth, _ = _with_box(hall, x, 2.0, side=0.4, height=height)
         layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, band_top)))
         points = _depth_points_at(truth, start, layer)
         for k in range(frames):  # 5 Hz, as the live sensing runs
@@ -671,6 +676,7 @@ def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> 
         "box": True,
         "bag": True,
         "edge below a high band": False,
+        "bag seen from afar": False,
     }
 
 
@@ -957,6 +963,27 @@ def test_marks_by_the_map_count_in_plans_from_where_the_robot_stalled(write_worl
     discs = tuple((x, y, 1.5) for x, y, _ in stalls)
     round_ = rig.drive._plan((1.0, 1.0), (9.0, 1.0), now, discs).path
     assert round_ and _crossing(round_, 5.0) > 5.0  # by the north gap
+
+
+def test_a_gap_only_a_diagonal_step_passes_is_planned_through() -> None:
+    """Free space joined only by a diagonal step (a staircase of wall cells, as a chair's
+    corner and a door's jamb leave it) is one space to the planner: A* steps diagonally,
+    and the check that start and goal share a space must join such cells too. It did not,
+    and the only way on past a chair 0.9 m from a door's jamb was refused (tea-06,
+    realistic-navigation)."""
+    data = np.zeros((5, 5), dtype=np.int8)
+    data[0:2, 2] = OCCUPIED  # the wall steps from column 2 to column 3 between rows 1 and 2
+    data[2:5, 3] = OCCUPIED
+    grid = OccupancyGrid(data=data, frame=GridFrame(origin_x=0.0, origin_y=0.0, resolution=0.1,
+                                                    width=5, height=5))  # fmt: skip
+    planner = GridPlanner(grid, PlannerSettings(robot_radius=0.01, safety_margin=0.0))
+    west, east = grid.frame.center_of(4, 0), grid.frame.center_of(0, 4)
+    path = planner.plan(west, east)
+    assert path and path[0] == west and path[-1] == east
+    assert planner.reachable(west, east)
+    data[2, 2] = OCCUPIED  # the step's corner filled: no way through at all
+    closed = GridPlanner(dataclasses.replace(grid, data=data), planner.settings)
+    assert closed.plan(west, east) is None and not closed.reachable(west, east)
 
 
 def test_the_planner_keeps_from_unmapped_marks_the_margin_the_arcs_keep(hall) -> None:

@@ -77,6 +77,14 @@ MARK_IN_CELL = 0.5  # cells
 # follower's speed, through every such plan, touched two unmapped boxes in 26 episodes).
 SQUEEZE_SPEED = 0.15  # m/s
 SQUEEZE_CURVATURE = 1.0  # 1/m: turning no tighter than a 1 m radius
+# Where even the bare clearance closes every way (0.8 m between cell centres: a box 0.86 m
+# from a door's jamb, bal-09; a chair 0.9 m from one, tea-06, both diagonal to the lattice),
+# the last plan tried passes the marks away from the map this much nearer, the map's
+# obstacles no nearer (one cell: on the lattice less changes nothing), and the path ahead
+# is checked as near. The follower squeezes along it as along a plan at the bare
+# clearance, its arcs unchanged: counting those marks as their bare cells too, it cut a
+# corner into the unseen side of a bag (tea-06).
+SQUEEZE_PLAN_NEARER = 0.05  # m
 ARC_STEP = 0.1  # s between the poses checked along it
 ARC_HORIZON = 3.0  # s: the longest an arc is followed while the base's velocity ramps
 REJOIN_TURNS = 9  # turn rates tried for a slower arc when the follower's would meet something
@@ -122,6 +130,8 @@ class Plan:
     # path keeps only the bare clearance from them, and the follower may squeeze through
     # at that clearance (PathDrive._squeeze).
     margin: bool = True
+    # A last resort's path, SQUEEZE_PLAN_NEARER nearer those marks than the bare clearance.
+    nearer: bool = False
 
 
 @dataclass
@@ -159,6 +169,7 @@ class PathDrive:
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
         self._plan_margin = True  # whether the path followed keeps UNMAPPED_MARGIN (Plan)
+        self._plan_nearer = False  # whether it passes SQUEEZE_PLAN_NEARER nearer (Plan)
         self._forget_checks()
         self.base = base
         self.planner = planner
@@ -236,7 +247,9 @@ class PathDrive:
         # jamb's image closed Meeting Room A for the whole mission), what was last seen a
         # minute ago may have walked off (OUT_OF_VIEW_DOUBT), and the robot goes to look
         # (Nav2's ClearCostmapExceptRegion); near it, the follower stops before it, and the
-        # plan from there counts it. Failing that the goal is out of reach. `by_map`: where it
+        # plan from there counts it. Failing that, if the map has a way, around everything
+        # the layer holds as seen, passing the marks away from the map SQUEEZE_PLAN_NEARER
+        # nearer. Failing that the goal is out of reach. `by_map`: where it
         # stalled, the marks by the map count too (TIGHT_REACH). A fallback whose grid is
         # the last one's (nothing seen only from afar) is not planned again: building a
         # planner on the whole grid is most of a plan's cost.
@@ -260,6 +273,10 @@ class PathDrive:
                 return Plan(path, margin=margin)
         if not self.planner.plan(start, goal):
             return Plan(None)
+        grid, clearance = self.layer.squeeze_clearance(now, SQUEEZE_PLAN_NEARER, by_map=by_map)
+        path = GridPlanner(grid, self.planner.settings, clearance=clearance).plan(start, goal)
+        if path:
+            return Plan(path, margin=False, nearer=True)
         # What closes the way only since a moment ago may be a person who stopped there:
         # seen still from the first frame, they stand as a box does, and the region behind
         # them was given up within a second (ws-01, realistic-navigation). Wait for it.
@@ -303,7 +320,7 @@ class PathDrive:
                 )
             self._movers_since = None
             self._follower = PurePursuit(plan.path)
-            self._plan_margin = plan.margin
+            self._plan_margin, self._plan_nearer = plan.margin, plan.nearer
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
@@ -621,7 +638,7 @@ class PathDrive:
         assert self.layer is not None and self._follower is not None
         stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
         horizon = 2.0 * stopping + 0.3
-        need = self.robot_radius + AHEAD_MARGIN
+        need = self.robot_radius + AHEAD_MARGIN - SQUEEZE_PLAN_NEARER * self._plan_nearer
         # The layer is read once, round the robot, for every point checked (a tick checks
         # dozens).
         marks = self.layer.marks_near(pose.x, pose.y, horizon + need, now)

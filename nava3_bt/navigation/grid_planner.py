@@ -28,21 +28,31 @@ class GridPlanner:
     """Plans on an occupancy grid inflated by the robot's footprint.
 
     Unknown cells count as obstacles. Costs rise near obstacles so paths keep to the middle
-    of corridors and doors instead of grazing walls.
+    of corridors and doors instead of grazing walls. `clearance`: the metres each cell counts
+    as keeping from what is not free, instead of the grid's own (some obstacles counted
+    farther than they are: ObstacleLayer.squeeze_clearance).
     """
 
-    def __init__(self, grid: OccupancyGrid, settings: PlannerSettings | None = None) -> None:
+    def __init__(
+        self,
+        grid: OccupancyGrid,
+        settings: PlannerSettings | None = None,
+        *,
+        clearance: np.ndarray | None = None,
+    ) -> None:
         self.grid = grid
         self.settings = settings or PlannerSettings()
         s = self.settings
-        clearance = grid.clearance
+        clearance = grid.clearance if clearance is None else clearance
         self.traversable = clearance >= s.robot_radius + s.safety_margin
         comfort = np.clip(1.0 - clearance / s.comfort_distance, 0.0, 1.0)
         weights = (1.0 + s.comfort_weight * comfort).astype(np.float32)
         weights[~self.traversable] = np.inf
         self._weights = weights
-        # Connected free space, labelled once here so reachability checks in a tick are O(1).
-        self._components, _ = ndimage.label(self.traversable)
+        # Connected free space, labelled once here so reachability checks in a tick are O(1);
+        # connected as A* moves, diagonals included (a gap only a diagonal step passes, a
+        # chair's corner 0.9 m from a door's jamb, was closed to a plan A* would have found).
+        self._components, _ = ndimage.label(self.traversable, structure=np.ones((3, 3), bool))
 
     def _cell(self, point: Point2) -> tuple[int, int] | None:
         row, col = self.grid.frame.cell_of(*point)

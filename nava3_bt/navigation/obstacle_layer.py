@@ -26,6 +26,13 @@ SEEN_THROUGH = 0.05
 # 1.1 m on) and cannot be seen again from where the robot stands.
 BESIDE = 1.2
 HELD_FRAMES = 2  # a mark seen in one frame only may be stereo noise at an edge: not held
+# m: only a mark seen from this near (where a 2 degree yaw error places it about 0.1 m
+# off) is held beside the camera or lasts as a low thing seen whole: a box's far top edge
+# seen in two frames from 4.4 m, 0.2 m off the box (a pose error of 0.07 m), lasted three
+# minutes as a low thing and, held once the robot stood by it, closed a corridor to the
+# balcony for the whole mission (bal-02, realistic-navigation). A real one is seen again
+# from nearer on the way in.
+SEEN_WHOLE_RANGE = 3.0
 LOW_MARGIN = 0.1  # m below the band's top and the camera (asked when marked): seen whole
 # m more that both the planner and the follower's arcs keep from the live marks away from
 # the map (an unmapped box, a bag, a person): the layer holds only the faces the camera
@@ -224,8 +231,9 @@ class ObstacleLayer:
         hold = (distance <= BESIDE) & (marks.top[rows, cols] < lowest + SEEN_THROUGH)
         # Not by the map's obstacles (those are the map's own, seen through the pose error;
         # held, they closed the last gap to a target on a table, mrb-07), nor one frame's
-        # mark (stereo noise at an edge).
+        # mark (stereo noise at an edge), nor one seen only from afar (SEEN_WHOLE_RANGE).
         hold &= ~self.near_prior[rows, cols] & (marks.frames[rows, cols] >= HELD_FRAMES)
+        hold &= marks.seen_from[rows, cols] <= SEEN_WHOLE_RANGE
         hold &= self._holds(marks, (rows, cols), now)
         held[hold] = now
 
@@ -310,7 +318,7 @@ class ObstacleLayer:
         as what they are, seen a moment only (a box seen so closed a tight way the robot
         had passed, tea-02)."""
         low = marks.seen_over[where] & (marks.top[where] <= self.settings.band[1] - LOW_MARGIN)
-        return low & (marks.frames[where] >= HELD_FRAMES)
+        return low & (marks.frames[where] >= HELD_FRAMES) & (marks.seen_from[where] <= SEEN_WHOLE_RANGE)
 
     def marked(
         self,
@@ -413,6 +421,24 @@ class ObstacleLayer:
                 marked = ndimage.binary_dilation(marked, iterations=grow)
         data[marked] = OCCUPIED
         return OccupancyGrid(data=data, frame=self.frame)
+
+    def squeeze_clearance(
+        self, now: float, farther: float, *, by_map: Sequence[Disc] = ()
+    ) -> tuple[OccupancyGrid, np.ndarray]:
+        """The prior map with every live mark drawn in as seen (`fused(unseen=False,
+        margin=False)`), and its clearance with the marks away from the map counted
+        `farther` m farther than they are (for GridPlanner): a plan on it passes them that
+        much nearer than the planner's clearance, and the map's obstacles no nearer."""
+        grid = self.fused(now, unseen=False, by_map=by_map, margin=False)
+        away = self.marked(now, by_map=by_map) & ~self.near_prior
+        if not away.any():
+            return grid, grid.clearance
+        rest = grid.data.copy()
+        rest[away] = FREE  # cells away from the map: free on the prior
+        resolution = self.frame.resolution
+        from_map = ndimage.distance_transform_edt(rest == FREE) * resolution
+        from_marks = ndimage.distance_transform_edt(~away) * resolution + farther
+        return grid, np.minimum(from_map, from_marks)
 
     def _window(self, x: float, y: float, reach: float) -> tuple[slice, slice]:
         """The square of cells within `reach` of (x, y), clipped to the grid."""
