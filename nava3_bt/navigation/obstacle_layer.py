@@ -318,7 +318,11 @@ class ObstacleLayer:
         as what they are, seen a moment only (a box seen so closed a tight way the robot
         had passed, tea-02)."""
         low = marks.seen_over[where] & (marks.top[where] <= self.settings.band[1] - LOW_MARGIN)
-        return low & (marks.frames[where] >= HELD_FRAMES) & (marks.seen_from[where] <= SEEN_WHOLE_RANGE)
+        return (
+            low
+            & (marks.frames[where] >= HELD_FRAMES)
+            & (marks.seen_from[where] <= SEEN_WHOLE_RANGE)
+        )
 
     def marked(
         self,
