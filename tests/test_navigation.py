@@ -1039,6 +1039,47 @@ def test_the_arcs_follow_a_plan_through_the_only_gap_at_its_bare_clearance(write
     assert not any(m.startswith("stalled") for m in rig.messages)
 
 
+PARTITIONED_HALL = HALL.split("furniture:")[0] + (
+    "  - {id: partition, from: [5.0, 0.0], to: [5.0, 2.5]}\n"  # its end: a door's jamb
+)
+
+
+@pytest.mark.parametrize(
+    ("offset", "nearer"),
+    [(0.56, False), (0.52, True)],
+    ids=["joined diagonally", "the last plan nearer the marks"],
+)
+def test_the_only_way_on_diagonal_to_the_lattice_is_driven_through(
+    write_world, offset: float, nearer: bool
+) -> None:
+    """A partition leaves a 1.5 m opening, and a box the map lacks stands beyond it, its
+    corner `offset` m past the jamb's face in x and in y: the only way on is the diagonal
+    between them (0.79 m, 0.74 m). Through the wider one the planner's free space is joined
+    only by diagonal steps (it was refused, tea-06); the narrower one the bare clearance
+    closes, and only the last plan, SQUEEZE_PLAN_NEARER nearer the box's marks, passes
+    (bal-09). Both fail on the code before; the second also with that plan left out."""
+    world = load_world_file(write_world(PARTITIONED_HALL))
+    corner = (5.06 + offset, 2.5 + offset)  # the box's south-west corner; the face at 5.06
+    size = (1.0, 4.1 - corner[1], 0.6)  # on to the north wall
+    truth, box = _with_box(world, corner[0] + size[0] / 2, corner[1] + size[1] / 2, size=size)
+    rig = Rig(world, truth, start=Pose2D(2.0, 3.2, 0.0))
+    nearer_plans = []
+    plan = rig.drive._plan
+
+    def noting_plan(*args):
+        result = plan(*args)
+        nearer_plans.append(result.nearer)
+        return result
+
+    rig.drive._plan = noting_plan
+    gaps, watch = _gaps_to(rig, box)
+    status = rig.go((8.0, 1.5), 90.0, watch)
+    assert status == Status.SUCCESS, rig.messages[-5:]
+    assert rig.sim.base.contacts == 0
+    assert min(gaps) > 0.05
+    assert any(nearer_plans) == nearer
+
+
 def _crossing(path: list[tuple[float, float]], x: float) -> float:
     """The y at which a path first passes `x`."""
     return next(py for px, py in path if px >= x)
