@@ -314,9 +314,9 @@ class ObstacleLayer:
         HELD_FRAMES frames, from within SEEN_WHOLE_RANGE, with the camera seeing over it,
         lower than the band's top by LOW_MARGIN and lower than the camera by as much, asked
         when the mark is made in `updated` (a person seen near fills the image to its top,
-        and seen from afar reaches above the band). Such marks last as standing ones do, but count in plans
-        as what they are, seen a moment only (a box seen so closed a tight way the robot
-        had passed, tea-02)."""
+        and seen from afar reaches above the band). Such marks last as standing ones do,
+        but count in plans as what they are, seen a moment only (a box seen so closed a
+        tight way the robot had passed, tea-02)."""
         low = marks.seen_over[where] & (marks.top[where] <= self.settings.band[1] - LOW_MARGIN)
         return (
             low
