@@ -592,18 +592,25 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
     """A low box seen in a few frames only (fleeting) and then beside the robot, out of the
     camera's view and below its rays, keeps its marks however long the robot waits there
     (realistic mrb-02: they lapsed during a wait for a person and the robot drove into the
-    box); seen from afar and left behind, the same marks lapse with the decay, and so do a
-    tall mark beside the robot, a mark seen in one frame and one by the map's obstacles.
+    box); left behind, the same marks lapse with the decay, and so do they beside the robot
+    if the camera saw them only from afar (SEEN_WHOLE_RANGE: a box's far top edge seen from
+    4.4 m, held, closed a corridor, bal-02), a tall mark beside the robot, a mark seen in
+    one frame and one by the map's obstacles.
     The camera is taken not to have seen over the box (a wall close behind it): what it
     saw over stands however few frames saw it (the next test)."""
     truth, _ = _with_box(hall, 3.5, 1.6, height=0.3)
     frame = build_map(hall).grid.frame
     inside = np.arange(-0.2, 0.21, 0.05)  # the box's cells, short of its edges
     cells = np.array([frame.cell_of(3.5 + dx, 1.6 + dy) for dx in inside for dy in inside])
-    seen_from = Pose2D(1.0, 1.6, 0.0)
-    stays = {"beside": Pose2D(3.5, 2.3, 0.0), "far": Pose2D(8.0, 2.0, 0.0)}
+    near, afar = Pose2D(1.0, 1.6, 0.0), Pose2D(7.5, 1.6, math.pi)  # 2.35 m, 3.75 m off
+    beside = Pose2D(3.5, 2.3, 0.0)
+    stays = {
+        "beside": (near, beside),
+        "far": (near, Pose2D(8.0, 2.0, 0.0)),
+        "beside, seen from afar": (afar, beside),
+    }
     live, recent = {}, {}
-    for where, pose in stays.items():
+    for where, (seen_from, pose) in stays.items():
         layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
         points = _depth_points_at(truth, seen_from, layer)
         for k in range(4):  # fewer frames than a standing mark needs
@@ -638,6 +645,7 @@ def test_a_low_box_beside_the_robot_is_not_forgotten_while_the_robot_stays_by_it
     assert live["beside"].mean() > 0.5, live["beside"].mean()
     assert recent["beside"].mean() > 0.5, recent["beside"].mean()
     assert not live["far"].any()
+    assert not live["beside, seen from afar"].any()
 
 
 def _depth_points_at(world, pose: Pose2D, layer: ObstacleLayer):
@@ -650,7 +658,7 @@ def test_a_passer_by_seen_for_a_moment_does_not_stand_where_a_box_does(hall) -> 
     free: person-sized, 1.7 m) lapse with the decay; cells hit for seconds (a box) stand for
     minutes, and so do those of a bag the camera saw over in a few frames in passing
     (ws-10: its marks lapsed, and the robot came back by it below the camera's rays), but
-    not if it saw them only from afar (SEEN_NEAR: a box's far top edge seen in two frames
+    not if it saw them only from afar (SEEN_WHOLE_RANGE: a box's far top edge seen in two frames
     from 4.4 m, 0.2 m off through the pose error, closed a corridor for minutes, bal-02)."""
     start = Pose2D(1.0, 2.0, 0.0)
     # A band reaching above the camera: a person's 1.2 m edge is as low as the band's top

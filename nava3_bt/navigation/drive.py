@@ -168,8 +168,8 @@ class PathDrive:
         self._cell = planner.grid.frame.resolution  # the layer shares the map's lattice
         self._mapped = planner.grid.data != FREE  # what an arc must keep clear of (static)
         self._speed = 0.0
-        self._plan_margin = True  # whether the path followed keeps UNMAPPED_MARGIN (Plan)
-        self._plan_nearer = False  # whether it passes SQUEEZE_PLAN_NEARER nearer (Plan)
+        # The plan followed: whether it keeps UNMAPPED_MARGIN, whether it passes nearer.
+        self._followed = Plan(None)
         self._forget_checks()
         self.base = base
         self.planner = planner
@@ -320,7 +320,7 @@ class PathDrive:
                 )
             self._movers_since = None
             self._follower = PurePursuit(plan.path)
-            self._plan_margin, self._plan_nearer = plan.margin, plan.nearer
+            self._followed = plan
             self._best_remaining = math.inf
             self._last_progress = self.clock.now()
         assert self._follower is not None
@@ -505,7 +505,7 @@ class PathDrive:
         """Where the plan could not keep UNMAPPED_MARGIN from the marks away from the map
         (the only gap on is narrower), the follower's arc slowed to SQUEEZE_SPEED, if it
         keeps the bare clearance from them and bends no more than SQUEEZE_CURVATURE."""
-        if self._plan_margin or abs(angular) > SQUEEZE_CURVATURE * linear:
+        if self._followed.margin or abs(angular) > SQUEEZE_CURVATURE * linear:
             return None
         bare = (solids[0], np.minimum(solids[1], 0.0))  # the unmapped marks' margin left out
         speed = min(linear, SQUEEZE_SPEED)
@@ -638,7 +638,7 @@ class PathDrive:
         assert self.layer is not None and self._follower is not None
         stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
         horizon = 2.0 * stopping + 0.3
-        need = self.robot_radius + AHEAD_MARGIN - SQUEEZE_PLAN_NEARER * self._plan_nearer
+        need = self.robot_radius + AHEAD_MARGIN - SQUEEZE_PLAN_NEARER * self._followed.nearer
         # The layer is read once, round the robot, for every point checked (a tick checks
         # dozens).
         marks = self.layer.marks_near(pose.x, pose.y, horizon + need, now)
