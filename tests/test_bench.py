@@ -46,6 +46,11 @@ def _without_timing(rows: list[dict]) -> list[dict]:
     return [{k: v for k, v in row.items() if k not in TIMING_FIELDS} for row in rows]
 
 
+# The tests that read `mini_run` share one test worker: a module fixture is built once per
+# worker, and split over two workers it ran twice (70 s each).
+ON_MINI_RUN = pytest.mark.xdist_group("mini-run")
+
+
 @pytest.fixture(scope="module")
 def mini_run(tmp_path_factory) -> Path:
     """The mini suite, 2 starts per task, on 2 worker processes."""
@@ -156,6 +161,7 @@ def test_no_start_pose_is_in_a_pocket_the_robot_cannot_leave() -> None:
     assert planner.in_open_floor((start.x, start.y)), start
 
 
+@ON_MINI_RUN
 def test_mini_suite_end_to_end(mini_run: Path) -> None:
     rows = _rows(mini_run)
     assert [r["task_id"] for r in rows] == ["coffee", "coffee", "water", "water", "print", "print"]
@@ -202,6 +208,7 @@ def test_a_rerun_resumes(tmp_path: Path, capsys) -> None:
         run(episodes=3)
 
 
+@ON_MINI_RUN
 def test_one_worker_gives_the_same_episodes_as_two(mini_run: Path, tmp_path: Path) -> None:
     # One task's episodes (a seed comes from the task's name and the start's index, not
     # from the order or the worker), against the same episodes run on two workers.
@@ -216,6 +223,7 @@ def test_one_worker_gives_the_same_episodes_as_two(mini_run: Path, tmp_path: Pat
     assert _without_timing(_rows(out)) == _without_timing(two)
 
 
+@ON_MINI_RUN
 def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
     assert (
         main(["bench", "compare", str(mini_run), str(mini_run), "--out", str(tmp_path / "c")]) == 0
@@ -233,6 +241,7 @@ def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
     assert "a damaged results.json" in capsys.readouterr().err
 
 
+@ON_MINI_RUN
 def test_ray_executor_on_a_local_ray(mini_run: Path, tmp_path: Path) -> None:
     pytest.importorskip("ray", reason="the ray extra is not installed")
     from nava3_bt.bench.executors import RayExecutor
