@@ -9,8 +9,10 @@ import pytest
 
 from nava3_bt.frames import Pose2D
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
+from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
+pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
 
 # Inside the tea room: a whole mission (reason, drive, scan, point, approach, look)
 # in real time, in about 25 s of it rather than 35 s from the corridor.
