@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
-# The test suite, in two parts: the tests that keep to wall-clock time (real drivers against
-# their protocol peers in real time, timeouts, the tick's timing: marked `realtime`) run
-# after the rest, on at most two workers: they mostly wait on the clock (two of them load
-# two cores about half), and those on the loopback network (DDS, fixed ports) share one
-# worker (tests/worker_groups.py). The rest run on one worker per core (pytest-xdist), at
-# most NAVA3_TEST_WORKERS (default 4: each worker holds its own torch and models, about
-# 1.5 GB). Arguments go to both parts (e.g. `-k coffee`, `-x`). Exit status: non-zero if
-# either part failed.
+# The test suite, in three parts: the tests that need no wall-clock time run on one worker
+# per core (pytest-xdist), at most NAVA3_TEST_WORKERS (default 4: each worker holds its own
+# torch and models, about 1.5 GB); those that keep to it (real drivers against their
+# protocol peers in real time, timeouts, the tick's timing: marked `realtime`) run alone, so
+# that nothing else competes for the CPU while they time a latency; last, the real-time
+# tests that run whole missions and check what they did (`two_at_a_time`) run on two
+# workers: they mostly wait on the clock, and those on the loopback network (DDS, fixed
+# ports) share one of them (tests/worker_groups.py). Arguments go to every part (e.g.
+# `-k coffee`, `-x`). Exit status: non-zero if any part failed.
 set -uo pipefail
 cd "$(dirname "$0")/.."
 PYTHON=.venv/bin/python
@@ -24,11 +25,18 @@ timed=(-n 2 --dist loadgroup)
 echo "test: the tests that need no wall-clock time, on $workers worker(s)"
 "$PYTHON" -m pytest -q "${parallel[@]}" -m "not realtime" "$@"
 first=$?
-echo "test: the tests that keep to wall-clock time, on ${timed[1]/0/1} worker(s)"
-"$PYTHON" -m pytest -q "${timed[@]}" -m realtime "$@"
+echo "test: the tests that keep to wall-clock time, alone"
+"$PYTHON" -m pytest -q -m "realtime and not two_at_a_time" "$@"
 second=$?
-# pytest's 5: no test selected in that part (a -k that matched only the other part).
-[ "$first" -eq 5 ] && [ "$second" -ne 5 ] && first=0
-[ "$second" -eq 5 ] && [ "$first" -ne 5 ] && second=0
-[ "$first" -ne 0 ] && exit "$first"
-exit "$second"
+echo "test: the whole missions in wall-clock time, two at a time"
+"$PYTHON" -m pytest -q "${timed[@]}" -m "realtime and two_at_a_time" "$@"
+third=$?
+# pytest's 5: no test selected in that part (a -k that matched only another part).
+codes=("$first" "$second" "$third")
+ran=0
+for code in "${codes[@]}"; do [ "$code" -ne 5 ] && ran=1; done
+for code in "${codes[@]}"; do
+  [ "$code" -eq 5 ] && [ "$ran" -eq 1 ] && continue
+  [ "$code" -ne 0 ] && exit "$code"
+done
+exit 0

@@ -27,6 +27,7 @@ from nava3_bt.sim_stubs.people import Crowd
 from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
+from tests.worker_groups import TWO_AT_A_TIME
 
 CORRIDOR = Pose2D(8.7, 5.6, 0.0)  # south of the tea room door, facing +x along the corridor
 
@@ -204,6 +205,7 @@ def test_ideal_equals_no_conditions(capsys) -> None:
     assert reports[0]["conditions"] == "ideal" and reports[0]["contacts"] == 0
 
 
+@TWO_AT_A_TIME
 @pytest.mark.realtime
 def test_a_slow_model_changes_nothing_under_realistic_conditions() -> None:
     """How long a model call takes on this machine must not change the episode: under

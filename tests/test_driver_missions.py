@@ -9,10 +9,11 @@ import pytest
 
 from nava3_bt.frames import Pose2D
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
+from tests.worker_groups import ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+# Whole missions in wall-clock time, two at a time (scripts/test.sh), on the worker of the
+# other loopback-network tests.
+pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME]
 
 # Inside the tea room: a whole mission (reason, drive, scan, point, approach, look)
 # in real time, in about 25 s of it rather than 35 s from the corridor.

@@ -22,8 +22,11 @@ from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.models.registry import load_models_file
 from tests.openai_server import FakeOpenAI
+from tests.worker_groups import TWO_AT_A_TIME
 
-pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+# Keeps to wall-clock time (scripts/test.sh): the whole missions two at a time, the budget's
+# timing alone.
+pytestmark = pytest.mark.realtime
 
 START = Pose2D(3.0, 5.5, 0.0)
 KEY = "sk-fault-test-0123456789abcdef"
@@ -88,6 +91,7 @@ def _run(
     ],
     ids=["500", "429", "hang", "garbage", "closed-mid-reply", "nonsense-text", "nan-points"],
 )
+@TWO_AT_A_TIME
 def test_a_failing_pointer_trips_the_breaker_and_is_named(
     server: FakeOpenAI, tmp_path: Path, capsys, fault, failure: str
 ) -> None:
@@ -108,6 +112,7 @@ def test_a_failing_pointer_trips_the_breaker_and_is_named(
     assert mission.sim.base.command == (0.0, 0.0, 0.0)
 
 
+@TWO_AT_A_TIME
 def test_one_failure_among_answers_does_not_trip_the_breaker(
     server: FakeOpenAI, tmp_path: Path, capsys
 ) -> None:
@@ -120,6 +125,7 @@ def test_one_failure_among_answers_does_not_trip_the_breaker(
     assert len(server.requests) > BREAKER_FAILURES
 
 
+@TWO_AT_A_TIME
 def test_a_nonsense_reasoner_is_a_failure_that_names_it(
     server: FakeOpenAI, tmp_path: Path, capsys
 ) -> None:
@@ -135,6 +141,7 @@ def test_a_nonsense_reasoner_is_a_failure_that_names_it(
     assert mission.sim.base.command == (0.0, 0.0, 0.0)
 
 
+@TWO_AT_A_TIME
 def test_fallback_offline_catches_a_nonsense_reasoner(
     server: FakeOpenAI, tmp_path: Path, capsys
 ) -> None:
@@ -146,6 +153,7 @@ def test_fallback_offline_catches_a_nonsense_reasoner(
     assert status == 0, report["failure_reason"]
 
 
+@TWO_AT_A_TIME
 def test_an_echoed_key_is_in_nothing_the_run_prints_or_writes(
     server: FakeOpenAI, tmp_path: Path, capsys
 ) -> None:
@@ -164,6 +172,7 @@ def test_an_echoed_key_is_in_nothing_the_run_prints_or_writes(
         assert KEY not in text
 
 
+@TWO_AT_A_TIME
 def test_without_a_goal_the_score_is_against_the_targets_category(
     server: FakeOpenAI, tmp_path: Path, capsys
 ) -> None:

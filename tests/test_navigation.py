@@ -48,6 +48,7 @@ from nava3_bt.sim_stubs.world import Box, Solid
 from nava3_bt.sim_stubs.world_file import load_world_file
 from nava3_bt.sim_stubs.world_map import build_map
 from nava3_bt.workers import WorkerPool
+from tests.worker_groups import TWO_AT_A_TIME
 
 Status = py_trees.common.Status
 
@@ -1594,6 +1595,7 @@ def test_match_settings_are_checked_in_a_profile(tmp_path: Path, capsys) -> None
     )
 
 
+@TWO_AT_A_TIME
 @pytest.mark.realtime
 def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: Path) -> None:
     conditions = tmp_path / "box.yaml"

@@ -24,6 +24,7 @@ from nava3_bt.models.openai_backend import (
 from nava3_bt.models.point_parsing import parse_points
 from nava3_bt.models.prompts import GLOBAL, Prompts
 from tests.openai_server import FakeOpenAI
+from tests.worker_groups import TWO_AT_A_TIME
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -186,6 +187,7 @@ def _reasoning_vlm(body) -> str:
     return "To make coffee I need a coffee machine; tea rooms have them. Answer: coffee machine, Tea Room."
 
 
+@TWO_AT_A_TIME
 def test_a_mission_with_the_openai_reasoner_survives_a_server_error(
     server: FakeOpenAI, tmp_path
 ) -> None:

@@ -22,8 +22,10 @@ from nava3_bt.models.point_conventions import PRESETS, preset
 from nava3_bt.sim_stubs.sim_pointer import SimPointer
 from tests.openai_server import FakeOpenAI
 from tests.point_replies import reply_in
+from tests.worker_groups import TWO_AT_A_TIME
 
-pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
+# Whole missions in wall-clock time, two at a time (scripts/test.sh).
+pytestmark = [pytest.mark.realtime, TWO_AT_A_TIME]
 
 START = Pose2D(3.0, 5.5, 0.0)
 

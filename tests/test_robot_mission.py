@@ -32,10 +32,11 @@ from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 from nava3_bt.visualisation.run_recording import read_recording
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
+from tests.worker_groups import ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+# Whole missions in wall-clock time, two at a time (scripts/test.sh), on the worker of the
+# other loopback-network tests.
+pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME]
 
 IN_TEA_ROOM = Pose2D(12.0, 7.5, 1.57)  # a short mission (25 s): real time costs test time
 GROOT2_PORT = 17781

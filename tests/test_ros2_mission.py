@@ -21,10 +21,11 @@ from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.panorama import scan_views
 from nava3_bt.ros2 import mission_topics as mt
 from nava3_bt.ros2.bag import BagRecorder
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
+from tests.worker_groups import ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+# Whole missions in wall-clock time, two at a time (scripts/test.sh), on the worker of the
+# other loopback-network tests.
+pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME]
 
 # Inside the tea room: a whole mission (reason, drive, scan, point, approach, look)
 # in real time, in about 25 s of it rather than 35 s from the corridor.
