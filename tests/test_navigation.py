@@ -39,7 +39,12 @@ from nava3_bt.navigation.localisation import (
     _inverse,
     match_scan,
 )
-from nava3_bt.navigation.obstacle_layer import UNMAPPED_MARGIN, LayerSettings, ObstacleLayer
+from nava3_bt.navigation.obstacle_layer import (
+    DOUBT_SECONDS,
+    UNMAPPED_MARGIN,
+    LayerSettings,
+    ObstacleLayer,
+)
 from nava3_bt.navigation.pure_pursuit import PurePursuit
 from nava3_bt.sim_stubs.conditions import PeopleCondition, Span, load_conditions
 from nava3_bt.sim_stubs.people import Crowd, Person
@@ -562,6 +567,45 @@ def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(ha
     live = layer._live(2.0)
     assert not live[cells["tall"]]  # 0.9 m ahead, 0.9 m tall: the rays would have hit it
     assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
+
+
+def test_a_standing_mark_the_rays_pass_over_stays_doubted_for_the_follower_only(hall) -> None:
+    """Rays passing over a mark without seeing the floor there clear it (as above), but a
+    mark that stood (seen in many frames) stays in the follower's reads for DOUBT_SECONDS:
+    rays grazing a chair's corner through the pose error cleared it so, and the robot
+    touched it 2.3 s later (tea-09, realistic). The planner plans without it; a passer-by's
+    fleeting mark is not doubted; the floor seen free ends the doubt."""
+    start = Pose2D(1.0, 2.0, 0.0)
+    sim = Simulator(hall, start=start, robot=RobotSpec(radius=0.3))
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    marks = layer.marks
+    cells = {}
+    for name, (y, frames) in {"stood": (2.0, 20), "fleeting": (2.1, 2)}.items():
+        cell = layer.frame.cell_of(2.4, y)  # 1.4 m ahead: nearer than the floor seen
+        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 1.0, frames, 0.9
+        cells[name] = cell
+    points = depth_points(sim.camera.capture_depth(4), start, band=layer.settings.band)
+    layer.update(points, now=2.0)
+    assert not layer._live(2.0)[cells["stood"]] and not layer._live(2.0)[cells["fleeting"]]
+    assert not layer.marked(2.0)[cells["stood"]]  # the planner's read
+
+    def followed(now: float) -> set:
+        near = layer.marks_near(2.4, 2.0, 0.5, now)
+        return {layer.frame.cell_of(x, y) for x, y in near}
+
+    assert cells["stood"] in followed(2.0) and cells["stood"] in followed(1.9 + DOUBT_SECONDS)
+    assert cells["fleeting"] not in followed(2.0)
+    assert cells["stood"] not in followed(2.1 + DOUBT_SECONDS)
+    # The floor there seen free: from 0.6 m farther back, the camera sees it (from 1.64 m on).
+    back = Pose2D(0.4, 2.0, 0.0)
+    points = depth_points(
+        Simulator(hall, start=back, robot=RobotSpec(radius=0.3)).camera.capture_depth(4),
+        back,
+        band=layer.settings.band,
+    )
+    layer.update(points, now=2.5)
+    assert layer.marks.free_at[cells["stood"]] == 2.5
+    assert cells["stood"] not in followed(2.5)
 
 
 def test_a_tall_mark_behind_a_box_is_cleared_by_the_rays_seen_over_the_box(hall) -> None:

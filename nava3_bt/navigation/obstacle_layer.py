@@ -46,6 +46,13 @@ LOW_MARGIN = 0.1  # m below the band's top and the camera (asked when marked): s
 # (mrb-10, mra-09). Not for the map's own obstacles (the planner keeps only 0.1 m from them:
 # a wider margin refused the paths it planned through doors).
 UNMAPPED_MARGIN = 0.05
+# s: a lasting mark (what stands, or a thing seen whole and low) that rays passing over it
+# cleared without seeing the floor there is still kept from by the follower's checks this
+# long (`marks_near`; not by the planner). Rays grazing a face through the pose error pass
+# just over its corner: a chair's corner seen in 17 frames was cleared so by one frame and
+# touched 2.3 s later (tea-09, realistic). Seen again, it is marked again; the floor seen
+# free there clears the doubt at once.
+DOUBT_SECONDS = 4.0
 
 
 @dataclass(frozen=True)
@@ -76,6 +83,9 @@ class LayerMarks:
     # hit it, and all it showed stood lower than the camera: the camera saw its top
     # (`ObstacleLayer._seen_whole_and_low`).
     seen_over: np.ndarray
+    # When rays passing over a lasting mark cleared it without seeing the floor there
+    # (-inf: never, or the floor seen free since): DOUBT_SECONDS.
+    doubted_at: np.ndarray
 
     @classmethod
     def empty(cls, shape: tuple[int, int]) -> LayerMarks:
@@ -83,14 +93,14 @@ class LayerMarks:
         return cls(
             never, np.zeros(shape, dtype=np.uint8), never.copy(), never.copy(),
             np.full(shape, -np.inf, dtype=np.float32), np.full(shape, np.inf, dtype=np.float32),
-            never.copy(), never.copy(), np.zeros(shape, dtype=bool),
+            never.copy(), never.copy(), np.zeros(shape, dtype=bool), never.copy(),
         )  # fmt: skip
 
     def copy(self) -> LayerMarks:
         return LayerMarks(
             self.seen_at.copy(), self.frames.copy(), self.free_at.copy(), self.looked_at.copy(),
             self.top.copy(), self.seen_from.copy(), self.first_seen.copy(), self.held_at.copy(),
-            self.seen_over.copy(),
+            self.seen_over.copy(), self.doubted_at.copy(),
         )  # fmt: skip
 
 
@@ -168,11 +178,12 @@ class ObstacleLayer:
             contradicted = ~floor_seen & (
                 marks.top[rows, cols] >= lowest[looked][ok] + SEEN_THROUGH
             )
-            self._clear(marks, rows[contradicted], cols[contradicted])
+            self._clear_doubting(marks, rows[contradicted], cols[contradicted], now)
             rows, cols = rows[floor_seen], cols[floor_seen]
             self._clear(marks, rows, cols)
             free_at[rows, cols] = now
-            self._clear_seen_over(marks, points, lengths, steps)
+            marks.doubted_at[rows, cols] = -np.inf
+            self._clear_seen_over(marks, points, lengths, steps, now)
         if points.obstacles.size:
             ranges = np.hypot(points.obstacles[:, 0] - ox, points.obstacles[:, 1] - oy)
             near = ranges <= half
@@ -238,7 +249,12 @@ class ObstacleLayer:
         held[hold] = now
 
     def _clear_seen_over(
-        self, marks: LayerMarks, points: DepthPoints, lengths: np.ndarray, steps: np.ndarray
+        self,
+        marks: LayerMarks,
+        points: DepthPoints,
+        lengths: np.ndarray,
+        steps: np.ndarray,
+        now: float,
     ) -> None:
         """Behind each bearing's nearest hit, clear the marks that stand taller than the
         lowest ray passing over it, short of that ray's return: the ray would have hit them
@@ -256,7 +272,7 @@ class ObstacleLayer:
         heights = points.camera_height + steps[None, :] * points.over_slopes[over][:, None]
         rows, cols, ok = self._cells_in_grid(xs[between], ys[between])
         passed_under = marks.top[rows, cols] >= heights[between][ok] + SEEN_THROUGH
-        self._clear(marks, rows[passed_under], cols[passed_under])
+        self._clear_doubting(marks, rows[passed_under], cols[passed_under], now)
 
     @staticmethod
     def _along_rays(
@@ -268,6 +284,17 @@ class ObstacleLayer:
         lengths = np.hypot(ends[:, 0] - ox, ends[:, 1] - oy)
         fractions = steps[None, :] / np.maximum(lengths[:, None], 1e-6)
         return lengths, ox + (ends[:, 0:1] - ox) * fractions, oy + (ends[:, 1:2] - oy) * fractions
+
+    def _clear_doubting(
+        self, marks: LayerMarks, rows: np.ndarray, cols: np.ndarray, now: float
+    ) -> None:
+        """Clear marks that rays passed over without seeing the floor there; the lasting
+        ones among them stay doubted for the follower (DOUBT_SECONDS)."""
+        where = (rows, cols)
+        lasting = self._stands(marks, where) | self._seen_whole_and_low(marks, where)
+        lasting &= self._holds(marks, where, now)
+        marks.doubted_at[rows[lasting], cols[lasting]] = now
+        self._clear(marks, rows, cols)
 
     @staticmethod
     def _clear(marks: LayerMarks, rows: np.ndarray, cols: np.ndarray) -> None:
@@ -508,12 +535,14 @@ class ObstacleLayer:
         self, x: float, y: float, reach: float, now: float, *, near_map: bool = False
     ) -> np.ndarray:
         """Centres (N, 2) of the live marks within the square of half-side `reach` round
-        (x, y): one read of the layer for many distance checks (the path ahead, each tick).
-        `near_map` as in `clearance`."""
+        (x, y), and of those doubted lately (DOUBT_SECONDS): one read of the layer for many
+        distance checks (the follower's: the path ahead, its arcs, each tick). `near_map`
+        as in `clearance`."""
         rows, cols = self._window(x, y, reach)
         if rows.start >= rows.stop or cols.start >= cols.stop:
             return np.zeros((0, 2))
         window = self._live(now, rows, cols)
+        window |= (now - self.marks.doubted_at[rows, cols]) <= DOUBT_SECONDS
         if not near_map:
             window &= ~self.near_prior[rows, cols]
         return self._centres(window, rows, cols)
