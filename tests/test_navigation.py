@@ -547,23 +547,32 @@ def test_a_person_standing_in_the_door_since_first_seen_is_waited_for_not_given_
     assert rig.sim.base.contacts == 0
 
 
+def _hall_layer_marked(hall, marks: dict[str, tuple[float, float, float, int]]):
+    """A layer on the hall's map with marks (name: x, y, top, frames) seen at 1.0 s, and
+    the cell of each."""
+    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
+    cells = {}
+    for name, (x, y, top, frames) in marks.items():
+        cell = layer.frame.cell_of(x, y)
+        layer.marks.seen_at[cell], layer.marks.frames[cell], layer.marks.top[cell] = (
+            1.0,
+            frames,
+            top,
+        )
+        cells[name] = cell
+    return layer, cells
+
+
 def test_a_mark_the_rays_pass_over_is_cleared_unless_it_is_too_low_to_be_seen(hall) -> None:
     """Near the robot the camera does not see the floor, but its rays pass over everything
     standing taller than its lowest ray: a mark that tall which no ray hits (a box's image
     from another pose error, a person gone) is cleared, a low one there is kept (a low box
     beside the robot is below every ray)."""
     start = Pose2D(1.0, 2.0, 0.0)
-    sim = Simulator(hall, start=start, robot=RobotSpec(radius=0.3))
-    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
-    marks = layer.marks
-    cells = {}
-    for name, (x, top) in {"tall": (1.9, 0.9), "low": (1.6, 0.15)}.items():
-        row, col = layer.frame.cell_of(x, start.y)
-        marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 1.0, 5, top
-        cells[name] = (row, col)
-    frame = sim.camera.capture_depth(4)
-    points = depth_points(frame, start, band=layer.settings.band)
-    layer.update(points, now=2.0)
+    layer, cells = _hall_layer_marked(
+        hall, {"tall": (1.9, 2.0, 0.9, 5), "low": (1.6, 2.0, 0.15, 5)}
+    )
+    layer.update(_depth_points_at(hall, start, layer), now=2.0)
     live = layer._live(2.0)
     assert not live[cells["tall"]]  # 0.9 m ahead, 0.9 m tall: the rays would have hit it
     assert live[cells["low"]]  # 0.6 m ahead, 0.15 m tall: below every ray
@@ -575,17 +584,11 @@ def test_a_standing_mark_the_rays_pass_over_stays_doubted_for_the_follower_only(
     rays grazing a chair's corner through the pose error cleared it so, and the robot
     touched it 2.3 s later (tea-09, realistic). The planner plans without it; a passer-by's
     fleeting mark is not doubted; the floor seen free ends the doubt."""
-    start = Pose2D(1.0, 2.0, 0.0)
-    sim = Simulator(hall, start=start, robot=RobotSpec(radius=0.3))
-    layer = ObstacleLayer(build_map(hall).grid, LayerSettings(band=(0.08, 1.2)))
-    marks = layer.marks
-    cells = {}
-    for name, (y, frames) in {"stood": (2.0, 20), "fleeting": (2.1, 2)}.items():
-        cell = layer.frame.cell_of(2.4, y)  # 1.4 m ahead: nearer than the floor seen
-        marks.seen_at[cell], marks.frames[cell], marks.top[cell] = 1.0, frames, 0.9
-        cells[name] = cell
-    points = depth_points(sim.camera.capture_depth(4), start, band=layer.settings.band)
-    layer.update(points, now=2.0)
+    # 1.4 m ahead: nearer than the floor the camera sees, 0.9 m tall: under its rays.
+    layer, cells = _hall_layer_marked(
+        hall, {"stood": (2.4, 2.0, 0.9, 20), "fleeting": (2.4, 2.1, 0.9, 2)}
+    )
+    layer.update(_depth_points_at(hall, Pose2D(1.0, 2.0, 0.0), layer), now=2.0)
     assert not layer._live(2.0)[cells["stood"]] and not layer._live(2.0)[cells["fleeting"]]
     assert not layer.marked(2.0)[cells["stood"]]  # the planner's read
 
@@ -597,13 +600,7 @@ def test_a_standing_mark_the_rays_pass_over_stays_doubted_for_the_follower_only(
     assert cells["fleeting"] not in followed(2.0)
     assert cells["stood"] not in followed(2.1 + DOUBT_SECONDS)
     # The floor there seen free: from 0.6 m farther back, the camera sees it (from 1.64 m on).
-    back = Pose2D(0.4, 2.0, 0.0)
-    points = depth_points(
-        Simulator(hall, start=back, robot=RobotSpec(radius=0.3)).camera.capture_depth(4),
-        back,
-        band=layer.settings.band,
-    )
-    layer.update(points, now=2.5)
+    layer.update(_depth_points_at(hall, Pose2D(0.4, 2.0, 0.0), layer), now=2.5)
     assert layer.marks.free_at[cells["stood"]] == 2.5
     assert cells["stood"] not in followed(2.5)
 
