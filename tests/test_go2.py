@@ -15,10 +15,8 @@ from nava3_bt.drivers.go2 import Go2Base
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.sim_stubs.go2_sport_peer import BALANCE_STAND, STOP_MOVE, Go2SportPeer
 from tests.driver_rig import FloorRig, hold, wait_for
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 DOMAIN = 73  # non-zero: never a real robot's default domain
 LIMITS = BaseLimits(

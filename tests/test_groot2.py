@@ -21,10 +21,8 @@ from nava3_bt.frames import Pose2D
 from nava3_bt.mission.sim import SimMission, SimMissionConfig
 from nava3_bt.visualisation.tree_catalogue import build_tree, walk
 from nava3_bt.visualisation.tree_export import btcpp_xml
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 pytest.importorskip("behaviortreepy", reason="behaviortreepy is a dev dependency")
 zmq = pytest.importorskip("zmq", reason="pyzmq is a dev dependency")

@@ -554,11 +554,9 @@ def _hall_layer_marked(hall, marks: dict[str, tuple[float, float, float, int]]):
     cells = {}
     for name, (x, y, top, frames) in marks.items():
         cell = layer.frame.cell_of(x, y)
-        layer.marks.seen_at[cell], layer.marks.frames[cell], layer.marks.top[cell] = (
-            1.0,
-            frames,
-            top,
-        )
+        layer.marks.seen_at[cell] = 1.0
+        layer.marks.frames[cell] = frames
+        layer.marks.top[cell] = top
         cells[name] = cell
     return layer, cells
 

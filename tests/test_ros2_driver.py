@@ -28,10 +28,8 @@ from nava3_bt.ros2.messages import message_types
 from nava3_bt.ros2.settings import Ros2Settings
 from nava3_bt.sim_stubs.ros2_peer import CMD_VEL_TIMEOUT, Ros2RobotPeer
 from tests.driver_rig import FloorRig, hold, wait_for
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 _domains = itertools.count(75)
 LIMITS = BaseLimits(max_linear=0.5, max_angular=1.0, max_linear_accel=2.0, max_angular_accel=4.0)

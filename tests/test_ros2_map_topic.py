@@ -24,10 +24,8 @@ from nava3_bt.ros2.map_topic import grid_from_message
 from nava3_bt.ros2.messages import message_types
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 PUBLISHER = textwrap.dedent(
     """

@@ -11,10 +11,8 @@ from nava3_bt.cli import main
 from nava3_bt.drivers.robot_profile import builtin_robot_names, load_profile
 from nava3_bt.ros2.settings import MAP_QOS, SENSOR_DATA, check_topic_name
 from nava3_bt.yaml_document import DocumentProblem
-from tests.worker_groups import ON_THE_LOOPBACK_NETWORK
 
-# Keeps to wall-clock time (scripts/test.sh), on the worker of the other loopback-network tests.
-pytestmark = [pytest.mark.realtime, ON_THE_LOOPBACK_NETWORK]
+pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 PROFILE = """\
 name: my-ros-robot
