@@ -603,6 +603,40 @@ def test_a_standing_mark_the_rays_pass_over_stays_doubted_for_the_follower_only(
     assert cells["stood"] not in followed(2.5)
 
 
+def test_a_mark_the_new_plan_still_meets_is_planned_around_once_not_every_other_tick(
+    hall,
+) -> None:
+    """Something on the path ahead that the planner does not count (here a doubted mark:
+    the follower's read has it, the planner's lacks it) is planned around once; the plan
+    passes it again, and the robot slows and stops for it. Braked by each new plan, the
+    stopped robot checked less of the path ahead, found it clear, drove off, and planned
+    around the same mark again: every other tick for 15 minutes, the compute worker busy
+    with plans (mrb-01 start 4, realistic: 343 plans)."""
+    sim = Simulator(hall, start=Pose2D(1.0, 2.0, 0.0), robot=RobotSpec(radius=0.3))
+    compute = WorkerPool(name="compute")
+    grid = build_map(hall).grid
+    layer = ObstacleLayer(grid, LayerSettings(band=(0.08, 1.2)))
+    layer.marks.looked_at[:] = 0.0  # the floor all seen at the start: no look needed
+    layer.marks.doubted_at[layer.frame.cell_of(2.4, 2.0)] = 0.0
+    drive = PathDrive(
+        base=LocalisedBase(sim.base, OdometryLocaliser()),
+        planner=GridPlanner(grid, PlannerSettings(robot_radius=0.3)),
+        compute=compute, clock=sim.clock, max_replans=3, layer=layer, robot_radius=0.3,
+        limits=sim.base.limits,
+    )  # fmt: skip
+    drive.start((9.0, 2.0))
+    messages = []
+    while sim.clock.now() < DOUBT_SECONDS - 0.1:  # while the follower has the mark
+        messages.append(drive.poll().reason)
+        compute.end_tick()
+        compute.wait_idle()
+        sim.step(0.05)
+    compute.shutdown()
+    assert messages.count("obstacle ahead, planning around it") == 1, messages
+    assert "obstacle ahead, waiting" in messages
+    assert sim.base.true_pose().x < 2.4 - 0.3 - 0.2  # stopped 0.2 m or more before it
+
+
 def test_a_tall_mark_behind_a_box_is_cleared_by_the_rays_seen_over_the_box(hall) -> None:
     """The free space of a bearing ends at its nearest hit (a box), but its rays passing
     over the box go on: a mark behind the box standing taller than the lowest of them (a

@@ -198,6 +198,10 @@ class PathDrive:
         a leaf halted mid-look) must look anew, never trust space the last one gave up on."""
         self._blocked_since: float | None = None
         self._planned_around = False  # replanned for what lies on the path ahead already
+        # How far along the path what it planned around lay: the path ahead is clear only
+        # when clear that far (braked by the plan, the robot checks less of it, and planned
+        # around the same thing again on every other tick: mrb-01 start 4, realistic).
+        self._around_reach = 0.0
         self._moving_ahead = False  # what lies there moved in (a person)
         self._looking_since: float | None = None
         self._look_side = 0.0  # +1 turning left to look, -1 right, 0 holding still
@@ -338,12 +342,14 @@ class PathDrive:
             ahead = self._clear_ahead(pose, now)
             if ahead is None:
                 self._blocked_since, self._planned_around = None, False
-                self._moving_ahead = False
+                self._moving_ahead, self._around_reach = False, 0.0
             elif not self._planned_around and not self._moving_ahead:
                 # Something that stands, which the plan did not know of, lies on the path
                 # ahead: plan around it now, once (the layer has it); if the new path meets
                 # it too, slow and wait. Something that moved there (a person) is waited for.
                 self._planned_around = True
+                footprint = self.robot_radius + AHEAD_MARGIN  # from the path point to the mark
+                self._around_reach = ahead + self._stopping_distance() + footprint
                 self.base.stop()
                 self._request_plan()
                 return DriveOutcome(Status.RUNNING, "obstacle ahead, planning around it")
@@ -636,8 +642,8 @@ class PathDrive:
         """Free distance along the path before the footprint would meet a live mark, beyond
         the braking distance plus a margin (<= 0: stop now); None when nothing is in reach."""
         assert self.layer is not None and self._follower is not None
-        stopping = self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
-        horizon = 2.0 * stopping + 0.3
+        stopping = self._stopping_distance()
+        horizon = max(2.0 * stopping + 0.3, self._around_reach)
         need = self.robot_radius + AHEAD_MARGIN - SQUEEZE_PLAN_NEARER * self._followed.nearer
         # The layer is read once, round the robot, for every point checked (a tick checks
         # dozens).
@@ -663,6 +669,10 @@ class PathDrive:
         # stood in a door for longer than the layer's `moved_in` is still waited for.
         self._moving_ahead |= self.layer.moving_near(float(x), float(y), need, now)
         return float(along[blocked[0]]) - stopping
+
+    def _stopping_distance(self) -> float:
+        """The braking distance at the speed it drives at, and STOP_MARGIN."""
+        return self._speed**2 / (2.0 * DECELERATION) + STOP_MARGIN
 
     def _samples_ahead(self, pose: Pose2D, horizon: float) -> tuple[np.ndarray, np.ndarray]:
         """Points on the path ahead, at most CHECK_STEP apart, up to `horizon` along it from
