@@ -4,7 +4,6 @@ poses, and one episode run to a row of metrics (NE, SR, SPL, path, time, failure
 from __future__ import annotations
 
 import hashlib
-import itertools
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -108,9 +107,8 @@ def shortest_path_length(
     # The free cell nearest the goal is not always the closest to reach; try the few nearest.
     best = None
     for _, point in sorted(candidates)[:: max(1, len(candidates) // 6)][:6]:
-        path = planner.plan((start.x, start.y), point)
-        if path:
-            length = float(sum(math.dist(a, b) for a, b in itertools.pairwise(path)))
+        length = planner.geodesic_length((start.x, start.y), point)
+        if length is not None:
             best = length if best is None else min(best, length)
     return best
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,6 +14,8 @@ from shapely.geometry import Point, Polygon
 from nava3_bt.mapping.grid import OccupancyGrid
 
 Point2 = tuple[float, float]
+
+PULL_STRIDE = 4  # cells of a path skipped between the lines `_pulled` tries first
 
 
 @dataclass(frozen=True)
@@ -127,6 +130,39 @@ class GridPlanner:
         path[-1] = snapped_goal
         return path
 
+    def geodesic_length(self, start: Point2, goal: Point2) -> float | None:
+        """The length of the shortest way the footprint has from start to goal (both
+        snapped to free space; None: no way), what SPL divides by. Not `plan`'s: that
+        keeps to the middle of corridors, and pyastar2d charges a diagonal step as much as
+        a straight one, so its staircases zig-zag at no cost (9.7 m of path for 8 m across
+        an open hall). A* on the free space alone, then each stretch of its cells replaced
+        by the straight line wherever that line stays in free space."""
+        snapped_start, snapped_goal = (
+            self.nearest_traversable(start),
+            self.nearest_traversable(goal),
+        )
+        if snapped_start is None or snapped_goal is None:
+            return None
+        a, b = self._cell(snapped_start), self._cell(snapped_goal)
+        assert a is not None and b is not None
+        if self._components[a] != self._components[b]:
+            return None
+        free = np.where(self.traversable, 1.0, np.inf).astype(np.float32)
+        cells = pyastar2d.astar_path(free, a, b, allow_diagonal=True)
+        if cells is None:
+            return None
+        corners = self.grid.frame.centres_of(*_pulled(np.asarray(cells), self._line_free).T)
+        corners[0], corners[-1] = snapped_start, snapped_goal
+        return float(np.hypot(*np.diff(corners, axis=0).T).sum())
+
+    def _line_free(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the straight line between two cells crosses traversable cells only
+        (sampled every quarter cell)."""
+        samples = max(2, math.ceil(float(np.hypot(*(b - a))) * 4.0))
+        t = (np.arange(samples + 1) / samples)[:, None]
+        rows, cols = np.rint(a + (b - a) * t).astype(int).T
+        return bool(self.traversable[rows, cols].all())
+
     def sample_in_polygon(
         self, polygon: Polygon, rng: np.random.Generator, reachable_from: Point2, tries: int = 400
     ) -> Point2 | None:
@@ -150,3 +186,25 @@ class GridPlanner:
             if self.grid.value_at(x, y) != 0:
                 return False
         return True
+
+
+def _pulled(cells: np.ndarray, straight: Callable[[np.ndarray, np.ndarray], bool]) -> np.ndarray:
+    """The corners (K, 2) left of a cell path (N, 2) when the way from each corner goes
+    straight to the farthest cell of the path that `straight(a, b)` allows (a taut string
+    within the path's way round the obstacles). Cells are tried from the path's end back,
+    every STRIDE-th, then the ones between: nearer cells being reachable says nothing of
+    farther ones (the line to a cell of a staircase by a corner cuts the corner)."""
+    corners, i, n = [0], 0, len(cells)
+    while i < n - 1:
+        reached = i + 1
+        for k in range(n - 1, i + 1, -PULL_STRIDE):
+            if straight(cells[i], cells[k]):
+                reached = k
+                for farther in range(min(n - 1, k + PULL_STRIDE - 1), k, -1):
+                    if straight(cells[i], cells[farther]):
+                        reached = farther
+                        break
+                break
+        corners.append(reached)
+        i = reached
+    return cells[corners]
