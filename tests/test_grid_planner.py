@@ -10,26 +10,12 @@ import pytest
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.world_file import load_world_file
 from nava3_bt.sim_stubs.world_map import build_map
-
-# A 10 m x 4 m hall, a partition from the south wall to y = 2.5 half way along.
-PARTITIONED = """\
-name: partitioned
-areas:
-  - id: hall
-    label: Hall
-    polygon: {min: [0.0, 0.0], max: [10.0, 4.0]}
-walls:
-  - {id: south, from: [0.0, 0.0], to: [10.0, 0.0]}
-  - {id: east, from: [10.0, 0.0], to: [10.0, 4.0]}
-  - {id: north, from: [10.0, 4.0], to: [0.0, 4.0]}
-  - {id: west, from: [0.0, 4.0], to: [0.0, 0.0]}
-  - {id: partition, from: [5.0, 0.0], to: [5.0, 2.5]}
-"""
+from tests.test_navigation import PARTITIONED_HALL  # 10 m x 4 m, a partition to y = 2.5
 
 
 @pytest.fixture
 def planner(write_world) -> GridPlanner:
-    grid = build_map(load_world_file(write_world(PARTITIONED))).grid
+    grid = build_map(load_world_file(write_world(PARTITIONED_HALL))).grid
     return GridPlanner(grid, PlannerSettings(robot_radius=0.3))
 
 

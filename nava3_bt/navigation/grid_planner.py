@@ -109,16 +109,29 @@ class GridPlanner:
             return False
         return bool(self._components[a] == self._components[b])
 
-    def plan(self, start: Point2, goal: Point2) -> list[Point2] | None:
-        """A path of points from start to goal (both snapped to free space), or None."""
-        snapped_start = self.nearest_traversable(start)
-        snapped_goal = self.nearest_traversable(goal)
+    def _snapped_ends(
+        self, start: Point2, goal: Point2
+    ) -> tuple[tuple[tuple[int, int], tuple[int, int]], tuple[Point2, Point2]] | None:
+        """The cells of start and goal snapped to free space, and the snapped points; None
+        when either has no free space near or no way joins them."""
+        snapped_start, snapped_goal = (
+            self.nearest_traversable(start),
+            self.nearest_traversable(goal),
+        )
         if snapped_start is None or snapped_goal is None:
             return None
         a, b = self._cell(snapped_start), self._cell(snapped_goal)
         assert a is not None and b is not None
         if self._components[a] != self._components[b]:
             return None
+        return (a, b), (snapped_start, snapped_goal)
+
+    def plan(self, start: Point2, goal: Point2) -> list[Point2] | None:
+        """A path of points from start to goal (both snapped to free space), or None."""
+        ends = self._snapped_ends(start, goal)
+        if ends is None:
+            return None
+        (a, b), (_, snapped_goal) = ends
         cells = pyastar2d.astar_path(self._weights, a, b, allow_diagonal=True)
         if cells is None:
             return None
@@ -137,16 +150,10 @@ class GridPlanner:
         a straight one, so its staircases zig-zag at no cost (9.7 m of path for 8 m across
         an open hall). A* on the free space alone, then each stretch of its cells replaced
         by the straight line wherever that line stays in free space."""
-        snapped_start, snapped_goal = (
-            self.nearest_traversable(start),
-            self.nearest_traversable(goal),
-        )
-        if snapped_start is None or snapped_goal is None:
+        ends = self._snapped_ends(start, goal)
+        if ends is None:
             return None
-        a, b = self._cell(snapped_start), self._cell(snapped_goal)
-        assert a is not None and b is not None
-        if self._components[a] != self._components[b]:
-            return None
+        (a, b), (snapped_start, snapped_goal) = ends
         free = np.where(self.traversable, 1.0, np.inf).astype(np.float32)
         cells = pyastar2d.astar_path(free, a, b, allow_diagonal=True)
         if cells is None:
