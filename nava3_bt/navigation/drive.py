@@ -197,10 +197,10 @@ class PathDrive:
         """What the checks remember of the last goal: a new goal (a retry from another side,
         a leaf halted mid-look) must look anew, never trust space the last one gave up on."""
         self._blocked_since: float | None = None
-        self._planned_around = False  # replanned for what lies on the path ahead already
-        # How far along the path what it planned around lay: the path ahead is clear only
-        # when clear that far (braked by the plan, the robot checks less of it, and planned
-        # around the same thing again on every other tick: mrb-01 start 4, realistic).
+        # How far along the path what it replanned around lay (0: nothing planned around
+        # yet): the path ahead is clear only when clear that far (braked by the plan, the
+        # robot checks less of it, and planned around the same thing again on every other
+        # tick: mrb-01 start 4, realistic).
         self._around_reach = 0.0
         self._moving_ahead = False  # what lies there moved in (a person)
         self._looking_since: float | None = None
@@ -341,13 +341,12 @@ class PathDrive:
         if self.layer is not None:
             ahead = self._clear_ahead(pose, now)
             if ahead is None:
-                self._blocked_since, self._planned_around = None, False
-                self._moving_ahead, self._around_reach = False, 0.0
-            elif not self._planned_around and not self._moving_ahead:
+                self._blocked_since, self._around_reach = None, 0.0
+                self._moving_ahead = False
+            elif not self._around_reach and not self._moving_ahead:
                 # Something that stands, which the plan did not know of, lies on the path
                 # ahead: plan around it now, once (the layer has it); if the new path meets
                 # it too, slow and wait. Something that moved there (a person) is waited for.
-                self._planned_around = True
                 footprint = self.robot_radius + AHEAD_MARGIN  # from the path point to the mark
                 self._around_reach = ahead + self._stopping_distance() + footprint
                 self.base.stop()
