@@ -225,3 +225,40 @@ def test_sigterm_during_start_up_exits_143_without_a_traceback() -> None:
     _, err = child.communicate(timeout=60)
     assert child.returncode == 143, err
     assert "nava3: interrupted (SIGTERM)" in err and "Traceback" not in err
+
+
+def test_sigterm_swallowed_by_native_code_still_ends_as_an_interrupt(monkeypatch, capsys) -> None:
+    """torch's weight loading catches the Terminated raised in it and throws a ValueError in
+    its place (seen in CI): whatever unwinds after a SIGTERM ends as 143, no traceback."""
+    import os
+
+    import nava3_bt.cli as cli
+    import nava3_bt.cli.run as run_module
+
+    def loading_weights(args) -> int:
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1.0)  # the handler runs here
+        except BaseException as error:  # what native code does with it
+            raise ValueError("could not determine the shape of object type") from error
+        return 0
+
+    monkeypatch.setattr(run_module, "run_command", loading_weights)
+    monkeypatch.setattr(cli, "_TERMINATE_RECEIVED", threading.Event())
+    previous = signal.getsignal(signal.SIGTERM)
+    assert cli.main(["run", "--instruction", "I want a cup of coffee"]) == 143
+    assert "nava3: interrupted (SIGTERM)" in capsys.readouterr().err
+    assert signal.getsignal(signal.SIGTERM) == previous
+
+
+def test_an_error_without_a_sigterm_is_not_taken_for_one(monkeypatch) -> None:
+    import nava3_bt.cli as cli
+    import nava3_bt.cli.run as run_module
+
+    def broken(args) -> int:
+        raise ValueError("a bug")
+
+    monkeypatch.setattr(run_module, "run_command", broken)
+    monkeypatch.setattr(cli, "_TERMINATE_RECEIVED", threading.Event())
+    with pytest.raises(ValueError, match="a bug"):
+        cli.main(["run", "--instruction", "I want a cup of coffee"])

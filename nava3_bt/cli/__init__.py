@@ -54,6 +54,11 @@ class Terminated(BaseException):
     """SIGTERM outside a mission's own handler (start-up, a bench): unwinds like Ctrl-C."""
 
 
+# Set by the handler: native code (torch loading weights) can swallow the Terminated it raises
+# and throw something else in its place, which must still end as an interrupt, not a traceback.
+_TERMINATE_RECEIVED = threading.Event()
+
+
 def interrupted_status(signum: int) -> int:
     """The shell's convention: 128 + the signal's number (130 SIGINT, 143 SIGTERM)."""
     return 128 + int(signum)
@@ -75,6 +80,11 @@ def main(argv: list[str] | None = None) -> int:
     except Terminated:
         print("nava3: interrupted (SIGTERM)", file=sys.stderr)
         return interrupted_status(signal.SIGTERM)
+    except Exception:
+        if not _TERMINATE_RECEIVED.is_set():
+            raise
+        print("nava3: interrupted (SIGTERM)", file=sys.stderr)
+        return interrupted_status(signal.SIGTERM)
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
@@ -87,6 +97,7 @@ def _terminate_as_exception():
         return None
 
     def terminate(signum: int, frame: object) -> None:
+        _TERMINATE_RECEIVED.set()
         raise Terminated
 
     return signal.signal(signal.SIGTERM, terminate)
