@@ -1250,13 +1250,15 @@ def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_littl
     """The chairs round a meeting table, moved since the map was made, fit a scan taken 0.1 m
     off about as well as the truth: applied half at a time, match after match walked the
     estimate into them (mrb-04, tea-06 under realistic-navigation). A localised estimate is
-    trusted as far as the odometry that carried it."""
+    trusted as far as the odometry that carried it: with the wall in view, the sofa and
+    cabinet moved 0.1 m pull it less than half of that, and it stays there."""
     stale = _moved(hall, ("cabinet", "sofa"), -0.1)
     start = Pose2D(3.5, 1.4, math.radians(60))  # facing the sofa, the cabinet and the wall
     localiser, first = _matched(hall, start, start)
     assert first.accepted
     fixed = localiser.correction.compose(start).distance_to(start)
-    for k in range(1, 5):  # looking round on the spot, a scan of the moved furniture each time
+    pulled = []
+    for k in range(1, 13):  # looking round on the spot, a scan of the moved furniture each time
         pose = Pose2D(start.x, start.y, start.yaw + math.radians(6.5 * k))
         sim = Simulator(stale, start=pose, robot=RobotSpec(radius=0.3))
         points = depth_points(sim.camera.capture_depth(4), pose, band=(0.08, 1.2))
@@ -1265,8 +1267,28 @@ def test_furniture_moved_since_the_map_was_made_pulls_a_localised_estimate_littl
             localiser.field, scan, pose, localiser.correction, localiser.search_settings()
         )
         localiser.accept(match)
-    error = localiser.correction.compose(pose).distance_to(pose)
-    assert error - fixed < 0.03, (fixed, error)  # applied half at a time: 0.06 m
+        pulled.append(localiser.correction.compose(pose).distance_to(pose) - fixed)
+    assert pulled[-1] < 0.06, pulled  # 0.048 m; applied half at a time it walked on
+    assert pulled[-1] - pulled[-5] < 0.005, pulled  # not walking on
+
+
+def test_an_estimate_off_that_believes_it_is_not_is_brought_back_by_the_walls(hall) -> None:
+    """A slip the localiser did not see put the estimate 0.13 m off towards furniture moved
+    since the map was made, its variance still a localised one's. Looking round, the scan
+    fits the walls better at the truth than at the estimate by a few points in a hundred;
+    with the motion prior as narrow as 0.1 m the matches came out where the estimate was
+    and it stayed off (mrb-01 under realistic: 0.10 m off for most of the episode, into a
+    chair), now it is brought back."""
+    stale = _moved(hall, ("cabinet", "sofa"), -0.1)
+    start = Pose2D(3.5, 1.4, math.radians(60))  # facing the sofa, the cabinet and the wall
+    localiser, first = _matched(stale, start, start)
+    assert first.accepted
+    for k in range(1, 9):
+        true = Pose2D(start.x, start.y, start.yaw + math.radians(6.5 * k))
+        odometry = Pose2D(true.x, true.y + 0.13, true.yaw)  # the slip, unseen
+        localiser.accept(_scan_match(stale, localiser, true, odometry))
+    error = localiser.correction.compose(odometry).distance_to(true)
+    assert error < 0.06, error  # 0.036 m; 0.103 m with the prior's floor at 0.1 m
 
 
 def test_a_yaw_error_from_panoramic_turns_without_a_match_is_corrected_after(hall) -> None:

@@ -106,8 +106,12 @@ class MatchSettings:
     prior_yaw: float = 15.0  # degrees
     # ...narrowed to the estimate's own (its variance, above) once it is localised, but no
     # narrower than this: a match 0.1 m off a well-localised estimate must fit clearly
-    # better than the estimate does (chairs moved since the map was made fit as well).
-    prior_floor_xy: float = 0.1  # m
+    # better than the estimate does (chairs moved since the map was made fit as well). At
+    # 0.1 m the prior outweighed the scan wherever the estimate was off unknowingly: with
+    # furniture moved (`realistic`, mrb-01) the matches came out where the estimate was
+    # (their errors correlated 0.97 with its), while the truth, 0.13 m off on average,
+    # fitted 0.04 of the points better than them; the estimate stayed 0.10 m off.
+    prior_floor_xy: float = 0.2  # m
     prior_floor_yaw: float = 3.0  # degrees
     # Odometry travel between applied corrections (AMCL's update_min_d / update_min_a): a
     # robot standing still sees the same scene again and learns nothing new, but each
