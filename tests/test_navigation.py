@@ -35,6 +35,7 @@ from nava3_bt.navigation.localisation import (
     DepthScanLocaliser,
     DistanceField,
     LocalisedBase,
+    Match,
     OdometryLocaliser,
     _inverse,
     match_scan,
@@ -1398,6 +1399,36 @@ def test_an_estimate_further_off_than_it_believes_is_corrected_where_the_scan_fi
         localiser.accept(match)
     assert lost <= 2  # the prediction fits fairly: a lost estimate's widening is not it
     assert localiser.correction.compose(odometry).distance_to(true) < 0.1
+
+
+def test_a_large_correction_is_taken_only_once_views_apart_agree_on_it(hall) -> None:
+    """Turning on the spot towards a table moved since the map was made, frame after frame
+    fitted far better 0.35 m off than at the estimate (0.1 m off the truth); three such
+    frames within 14 degrees were taken as a relocalisation, put the robot 0.25 m off with
+    the marks seen a moment before inside its footprint, and it stood for 800 s (mrb-07
+    under realistic). One view seen again is one piece of evidence: the matches must agree
+    from views 30 degrees or 0.1 m apart."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    localiser, first = _matched(hall, true, true)
+    assert first.accepted
+    fixed = localiser.correction
+
+    def view(turned: float) -> Match:
+        """A match from `turned` degrees further round that puts the robot 0.35 m west."""
+        odometry = Pose2D(true.x, true.y, true.yaw + math.radians(turned))
+        west = Pose2D(odometry.x - 0.35, odometry.y, odometry.yaw)
+        return dataclasses.replace(
+            first, correction=west.compose(_inverse(odometry)), odometry=odometry,
+            jump=(0.35, 0.0), quality=0.8, predicted_quality=0.2, peak_gain=0.0, turn_gain=0.0,
+        )  # fmt: skip
+
+    for k in range(1, 8):  # 4 degrees a frame: one view
+        localiser.accept(view(4.0 * k))
+    assert localiser.correction == fixed
+    for turned in (55.0, 90.0):  # with the first, three views 30 degrees apart
+        localiser.accept(view(turned))
+    taken = localiser.correction.compose(true)
+    assert taken.distance_to(Pose2D(true.x - 0.35, true.y, true.yaw)) < 1e-6, taken
 
 
 def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(hall) -> None:

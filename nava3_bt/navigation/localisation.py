@@ -70,6 +70,15 @@ TURN_SAMPLE = math.radians(30.0)
 TURN_RIDGE = (math.radians(2.0) / 0.03) ** 2  # rad^2
 TURN_FORGET = 0.99  # per sample: about eight panoramic turns remembered
 MAX_TURN_SCALE = 0.1
+# How far apart (odometry) the views must be whose matches agree on a large correction
+# before it is taken (`MatchSettings.snap_agreement` of them). Turning on the spot towards a
+# table moved since the map was made, five frames within 14 degrees fitted 0.74-0.83 of
+# their points 0.35 m off and 0.06-0.17 at the estimate (0.1 m off the truth); taken, the
+# relocalisation put the robot 0.25 m off, the marks seen a moment before inside its
+# footprint, and it stood there for 800 s (mrb-07 under realistic). Views further apart
+# than a third of the camera's 87 degrees, or 0.1 m, see other things.
+SNAP_VIEW_XY = 0.1  # m
+SNAP_VIEW_YAW = math.radians(30.0)
 # Which fit elsewhere widens the search (`DepthScanLocaliser._widening`).
 Widening = Literal["position", "heading"] | None
 
@@ -330,6 +339,11 @@ def _agree(a: Pose2D, b: Pose2D) -> bool:
     return a.distance_to(b) < 0.15 and abs(wrap_angle(a.yaw - b.yaw)) < math.radians(3)
 
 
+def _apart(a: Pose2D, b: Pose2D) -> bool:
+    """Two odometry poses far enough apart to see different things (SNAP_VIEW_*)."""
+    return a.distance_to(b) >= SNAP_VIEW_XY or abs(wrap_angle(a.yaw - b.yaw)) >= SNAP_VIEW_YAW
+
+
 def _inverse(pose: Pose2D) -> Pose2D:
     c, s = math.cos(pose.yaw), math.sin(pose.yaw)
     return Pose2D(-(c * pose.x + s * pose.y), -(-s * pose.x + c * pose.y), wrap_angle(-pose.yaw))
@@ -419,8 +433,10 @@ class DepthScanLocaliser:
         self.last: Match | None = None
         self._pending: Pose2D | None = None  # a large correction waiting for agreement
         self._agreeing = 0
+        self._agreed_at = Pose2D(0.0, 0.0, 0.0)  # odometry at the last view that agreed
         self._peak_pending: Pose2D | None = None  # a better fit the prior kept out (ditto)
         self._peak_agreeing = 0
+        self._peak_agreed_at = Pose2D(0.0, 0.0, 0.0)
         self._peak_turned = False  # whether that fit was the heading's alone
         self._applied = False  # whether any match has been applied
         # Odometry travel since the last applied match, summed match to match (at 5 Hz no
@@ -517,7 +533,10 @@ class DepthScanLocaliser:
         still needs a clearly better fit and three agreeing matches. Likewise the heading
         alone; `widening` is `_widening(match)`."""
         if widening is None:
-            self._peak_pending, self._peak_agreeing = None, 0
+            # A frame that fits best at the estimate ends a heading's agreement; the
+            # position's is counted over views apart and survives the frames between.
+            if self._peak_turned:
+                self._peak_pending, self._peak_agreeing = None, 0
             return False
         heading = widening == "heading"
         peak = match.turn_correction if heading else match.peak_correction
@@ -527,7 +546,12 @@ class DepthScanLocaliser:
             and self._peak_turned == heading
             and _agree(self._peak_pending.compose(match.odometry), there)
         )
-        self._peak_agreeing = self._peak_agreeing + 1 if agrees else 1
+        if not agrees:
+            self._peak_agreeing, self._peak_agreed_at = 1, match.odometry
+        elif heading or _apart(self._peak_agreed_at, match.odometry):
+            # The position's from different views, as a large correction's (SNAP_VIEW_*);
+            # the heading's rule asks a far better fit (PEAK_TURN_GAIN) instead.
+            self._peak_agreeing, self._peak_agreed_at = self._peak_agreeing + 1, match.odometry
         self._peak_pending, self._peak_turned = peak, heading
         if self._peak_agreeing < self.settings.snap_agreement:
             return False  # applied as usual meanwhile
@@ -544,6 +568,13 @@ class DepthScanLocaliser:
         wide = (2.0 * PEAK_OFFSET) ** 2
         self.variance_xy = min(UNKNOWN_XY**2, max(self.variance_xy, wide))
         return True
+
+    def _explained(self, match: Match) -> bool:
+        """Whether the estimate's own uncertainty (two standard deviations) allows the
+        match's jump: a heading 14 degrees off after two panoramic turns unmatched."""
+        r_xy, r_yaw = self._match_variances
+        xy, yaw = math.sqrt(self.variance_xy + r_xy), math.sqrt(self.variance_yaw + r_yaw)
+        return match.jump[0] <= 2.0 * xy and match.jump[1] <= 2.0 * yaw
 
     def _measured(self) -> None:
         """A correction taken whole: the estimate is now as good as one match."""
@@ -617,11 +648,17 @@ class DepthScanLocaliser:
             # A large error (a drifted start, a slip): relocalise at once, but only once
             # several matches agree on it; one wrong match must not throw the robot. They
             # agree on the correction (map <- odom), which stays put while the robot moves.
+            # Unless the estimate's own uncertainty allows the jump, they must agree from
+            # different views (SNAP_VIEW_XY, SNAP_VIEW_YAW apart): one view of furniture moved
+            # since the map was made fits as well elsewhere frame after frame.
             here = match.correction.compose(match.odometry)
             agrees = self._pending is not None and _agree(
                 self._pending.compose(match.odometry), here
             )
-            self._agreeing = self._agreeing + 1 if agrees else 1
+            if not agrees:
+                self._agreeing, self._agreed_at = 1, match.odometry
+            elif self._explained(match) or _apart(self._agreed_at, match.odometry):
+                self._agreeing, self._agreed_at = self._agreeing + 1, match.odometry
             self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
