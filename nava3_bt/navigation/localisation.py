@@ -529,7 +529,8 @@ class DepthScanLocaliser:
         3 cm, and the narrow motion prior kept every match at the prediction (mra-06,
         realistic-navigation). Only once three such fits agree: one view of moved chairs
         close by, turning with the heading 4 degrees off, fitted better 0.3 m off, and
-        widened at once, the next matches took it (mra-07). A large correction found so
+        widened at once, the next matches took it (mra-07). The position's three from
+        views apart (SNAP_VIEW_*), as a large correction's. A large correction found so
         still needs a clearly better fit and three agreeing matches. Likewise the heading
         alone; `widening` is `_widening(match)`."""
         if widening is None:
