@@ -887,6 +887,22 @@ def test_a_robot_that_looked_round_in_a_corridor_gives_the_next_closed_goal_up_a
     assert rig.sim.base.contacts == 0
 
 
+def test_marks_inside_the_footprint_do_not_keep_the_robot_from_moving_away(hall) -> None:
+    """A relocalisation moved the estimate 0.35 m after the robot had marked something
+    ahead, and the marks came to lie inside its footprint, where they cannot be: the
+    camera cannot see there to clear them, and every path out came within the footprint's
+    clearance of them, so the robot waited and replanned for 800 s (mrb-07, realistic). It
+    turns and drives away from them."""
+    rig = Rig(hall, start=Pose2D(5.0, 2.0, math.pi))
+    marks = rig.layer.marks
+    for x in np.arange(4.75, 4.9, 0.05):  # 0.1-0.25 m ahead of the centre, standing
+        for y in np.arange(1.85, 2.2, 0.05):
+            row, col = rig.layer.frame.cell_of(float(x), float(y))
+            marks.seen_at[row, col], marks.frames[row, col], marks.top[row, col] = 0.0, 20, 0.4
+    assert rig.go((8.0, 2.0), 40.0) == Status.SUCCESS, rig.messages[-3:]
+    assert rig.sim.base.contacts == 0
+
+
 def test_marks_seen_from_afar_that_a_look_round_cannot_show_cost_one_look_round(
     write_world,
 ) -> None:

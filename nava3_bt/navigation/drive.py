@@ -657,6 +657,12 @@ class PathDrive:
         here = float(np.hypot(marks[:, 0] - pose.x, marks[:, 1] - pose.y).min())
         here = here if here <= need else math.inf
         allowed = min(need, max(self.robot_radius + 0.02, here - 0.02))
+        if here < self.robot_radius:
+            # Marks inside the footprint are not where the robot stands: the estimate
+            # moved after they were marked (a relocalisation), or the robot would be in
+            # them. Kept to the footprint's clearance, every way out was blocked and the
+            # robot stood for good (mrb-07 under realistic: 800 s); it may move away.
+            allowed = here - 0.02
         distances = np.hypot(
             points[:, None, 0] - marks[None, :, 0], points[:, None, 1] - marks[None, :, 1]
         ).min(axis=1)
