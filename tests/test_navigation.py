@@ -1447,6 +1447,34 @@ def test_a_large_correction_is_taken_only_once_views_apart_agree_on_it(hall) -> 
     assert taken.distance_to(Pose2D(true.x - 0.35, true.y, true.yaw)) < 1e-6, taken
 
 
+def test_the_search_is_widened_for_a_better_fit_elsewhere_only_once_views_apart_agree(
+    hall,
+) -> None:
+    """The position's widening counts its three agreeing fits as a large correction does:
+    in mrb-07 (realistic) one view of a moved table, seen again frame after frame, widened
+    the search to 0.37 m and the jump it then allowed was taken."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    localiser, first = _matched(hall, true, true)
+    assert first.accepted
+
+    def view(turned: float) -> Match:
+        """A match at the estimate whose scan alone fits far better 0.3 m west."""
+        odometry = Pose2D(true.x, true.y, true.yaw + math.radians(turned))
+        west = Pose2D(odometry.x - 0.3, odometry.y, odometry.yaw)
+        return dataclasses.replace(
+            first, correction=localiser.correction, odometry=odometry, jump=(0.0, 0.0),
+            spread=0.0, peak_offset=0.3, peak_gain=0.5,
+            peak_correction=west.compose(_inverse(odometry)), turn_gain=0.0,
+        )  # fmt: skip
+
+    for k in range(1, 8):  # 4 degrees a frame: one view
+        localiser.accept(view(4.0 * k))
+    assert math.sqrt(localiser.variance_xy) < 0.1
+    for turned in (55.0, 90.0):  # with the first, three views 30 degrees apart
+        localiser.accept(view(turned))
+    assert math.sqrt(localiser.variance_xy) >= 0.6 - 1e-9  # widened to twice the offset
+
+
 def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(hall) -> None:
     """Two rules of the variance: a corridor match observes nothing along the corridor, so
     it does not shrink the position's variance; a correction capped at 5 cm per update
