@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import textwrap
+from collections import Counter
 from pathlib import Path
 
 import cv2
@@ -20,6 +22,7 @@ from nava3_bt.bench.protocol import (
 )
 from nava3_bt.bench.task_file import TaskFileError, load_suite
 from nava3_bt.cli import main
+from nava3_bt.errors import UserError
 from nava3_bt.mission.context import MissionSettings
 
 MINI = """\
@@ -221,6 +224,21 @@ def test_one_worker_gives_the_same_episodes_as_two(mini_run: Path, tmp_path: Pat
     two = [r for r in _rows(mini_run) if r["task_id"] == suite.tasks[0].id]
     assert len(two) == 2
     assert _without_timing(_rows(out)) == _without_timing(two)
+
+
+def _worker_pid(spec: object) -> dict:
+    return {"pid": os.getpid()}
+
+
+def test_workers_are_replaced_after_their_share_of_episodes() -> None:
+    # A worker's memory grows episode by episode under noisy conditions; a long bench
+    # must not keep one worker for all of them.
+    executor = ProcessExecutor(workers=2, episode=_worker_pid, episodes_per_worker=2)
+    per_worker = Counter(row["pid"] for row in executor.run(range(6)))
+    assert sum(per_worker.values()) == 6
+    assert max(per_worker.values()) <= 2 and len(per_worker) >= 3
+    with pytest.raises(UserError, match="episodes per worker must be at least 1"):
+        ProcessExecutor(workers=2, episodes_per_worker=0)
 
 
 @ON_MINI_RUN

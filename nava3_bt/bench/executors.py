@@ -54,14 +54,31 @@ class EpisodeExecutor(abc.ABC):
         """Release workers."""
 
 
+# A worker's memory grows by 60-80 MB an episode under the noisy conditions (native
+# allocations that outlive the episode's scene): over a 250-episode run that would be ~9 GB
+# per worker. A fresh worker after this many episodes bounds it; seeds make it invisible.
+EPISODES_PER_WORKER = 10
+
+
 class ProcessExecutor(EpisodeExecutor):
-    """A pool of spawned worker processes (spawn: no fork of a threaded, torch-loaded parent)."""
+    """A pool of spawned worker processes (spawn: no fork of a threaded, torch-loaded parent).
+
+    Each worker is replaced after `episodes_per_worker` episodes so its memory stays bounded.
+    """
 
     name = "process"
 
-    def __init__(self, workers: int, episode: Callable[[EpisodeSpec], dict] = run_episode) -> None:
+    def __init__(
+        self,
+        workers: int,
+        episode: Callable[[EpisodeSpec], dict] = run_episode,
+        episodes_per_worker: int = EPISODES_PER_WORKER,
+    ) -> None:
+        if episodes_per_worker < 1:
+            raise UserError(f"episodes per worker must be at least 1, not {episodes_per_worker}")
         self.workers = workers
         self.episode = episode
+        self.episodes_per_worker = episodes_per_worker
 
     def run(self, specs: Iterable[EpisodeSpec]) -> Iterator[dict[str, Any]]:
         specs = list(specs)
@@ -72,7 +89,10 @@ class ProcessExecutor(EpisodeExecutor):
             return
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(
-            self.workers, mp_context=context, initializer=_pool_worker_setup
+            self.workers,
+            mp_context=context,
+            initializer=_pool_worker_setup,
+            max_tasks_per_child=self.episodes_per_worker,
         ) as pool:
             # Keep a bounded queue so an interrupt does not leave hundreds of episodes queued.
             pending: set[Future] = set()
