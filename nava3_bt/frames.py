@@ -33,6 +33,13 @@ class Pose2D:
             yaw=wrap_angle(self.yaw + local.yaw),
         )
 
+    def inverse(self) -> Pose2D:
+        """The pose that composed with this one gives the identity."""
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        return Pose2D(
+            -(c * self.x + s * self.y), -(-s * self.x + c * self.y), wrap_angle(-self.yaw)
+        )
+
 
 def wrap_angle(angle: float) -> float:
     """Angle wrapped to [-pi, pi)."""

@@ -37,7 +37,6 @@ from nava3_bt.navigation.localisation import (
     LocalisedBase,
     Match,
     OdometryLocaliser,
-    _inverse,
     match_scan,
 )
 from nava3_bt.navigation.obstacle_layer import (
@@ -1434,7 +1433,7 @@ def test_a_large_correction_is_taken_only_once_views_apart_agree_on_it(hall) -> 
         odometry = Pose2D(true.x, true.y, true.yaw + math.radians(turned))
         west = Pose2D(odometry.x - 0.35, odometry.y, odometry.yaw)
         return dataclasses.replace(
-            first, correction=west.compose(_inverse(odometry)), odometry=odometry,
+            first, correction=west.compose(odometry.inverse()), odometry=odometry,
             jump=(0.35, 0.0), quality=0.8, predicted_quality=0.2, peak_gain=0.0, turn_gain=0.0,
         )  # fmt: skip
 
@@ -1464,7 +1463,7 @@ def test_the_search_is_widened_for_a_better_fit_elsewhere_only_once_views_apart_
         return dataclasses.replace(
             first, correction=localiser.correction, odometry=odometry, jump=(0.0, 0.0),
             spread=0.0, peak_offset=0.3, peak_gain=0.5,
-            peak_correction=west.compose(_inverse(odometry)), turn_gain=0.0,
+            peak_correction=west.compose(odometry.inverse()), turn_gain=0.0,
         )  # fmt: skip
 
     for k in range(1, 8):  # 4 degrees a frame: one view
@@ -1487,7 +1486,7 @@ def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(h
     moved = Pose2D(true.x - 0.15, true.y, true.yaw)  # past the update gate
     off = Pose2D(moved.x + 0.2, moved.y, moved.yaw)  # a match 0.2 m off (not a large one)
     match = dataclasses.replace(
-        first, correction=off.compose(_inverse(moved)), odometry=moved, jump=(0.2, 0.0),
+        first, correction=off.compose(moved.inverse()), odometry=moved, jump=(0.2, 0.0),
         peak_gain=0.0, along_unobserved=True,
     )  # fmt: skip
     before = localiser.variance_xy
@@ -1497,7 +1496,7 @@ def test_a_corridor_match_and_a_capped_correction_leave_the_position_uncertain(h
     again = Pose2D(moved.x - 0.15, moved.y, moved.yaw)
     off = Pose2D(again.x + 0.2, again.y, again.yaw)
     capped = dataclasses.replace(
-        match, correction=off.compose(_inverse(again)), odometry=again, along_unobserved=False
+        match, correction=off.compose(again.inverse()), odometry=again, along_unobserved=False
     )
     held = localiser.correction.compose(again)
     localiser.accept(capped)
@@ -1703,6 +1702,47 @@ def test_a_drifted_start_is_corrected_within_one_scan_match(hall) -> None:
     estimate = localiser.correction.compose(believed)
     assert estimate.distance_to(true) < 0.1
     assert abs(math.degrees(estimate.yaw - true.yaw)) < 2.0
+
+
+class _StartedOff:
+    """The sim's base, its odometry begun at `believed` instead of the true start."""
+
+    def __init__(self, base, true: Pose2D, believed: Pose2D) -> None:
+        self.base, self.offset = base, believed.compose(true.inverse())
+
+    def pose(self) -> Pose2D:
+        return self.offset.compose(self.base.pose())
+
+
+def test_the_first_fix_moves_the_marks_seen_before_it(hall) -> None:
+    """Before its first fix the robot places what it sees with the start pose given: a
+    start 0.5 m and 10 degrees off puts the walls in the room as marks. The fix moves them
+    onto the walls, where they are the map's own."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    believed = Pose2D(true.x + 0.4, true.y - 0.3, true.yaw + math.radians(10))
+    grid = build_map(hall).grid
+    sim = Simulator(hall, start=true, robot=RobotSpec(radius=0.3))
+    localiser = DepthScanLocaliser(grid)
+    layer = ObstacleLayer(grid, LayerSettings(band=(0.08, 1.2)))
+    compute = WorkerPool(name="compute")
+    sensing = LiveSensing(
+        base=LocalisedBase(_StartedOff(sim.base, true, believed), localiser),
+        camera=sim.camera, compute=compute, clock=sim.clock, layer=layer,
+    )  # fmt: skip
+    for _ in range(3):
+        compute.end_tick()
+        sensing.on_tick(0)
+        compute.wait_idle()
+        sim.step(0.05)
+    compute.shutdown()
+    assert localiser.fixed and sensing.moves == 1 and sensing.frames == 1, localiser.last
+    now = sim.clock.now()
+    # The same frame without the move: its walls lie off the map's.
+    unmoved = ObstacleLayer(grid, LayerSettings(band=(0.08, 1.2)))
+    unmoved.update(sensing.last.points, now)
+    phantom = int(unmoved.marked(now).sum())
+    assert phantom > 30, phantom
+    assert int(layer.marked(now).sum()) <= 0.1 * phantom
 
 
 def test_a_robot_standing_still_is_corrected_again_only_once_it_has_moved(hall) -> None:

@@ -65,6 +65,7 @@ class LiveSensing:
         self._next = -np.inf
         self.last: SensingResult | None = None
         self.frames = 0
+        self.moves = 0  # times the layer's marks moved with the first fix
 
     def on_tick(self, tick: int) -> None:
         if self._call is not None:
@@ -78,7 +79,7 @@ class LiveSensing:
             if result is not None:
                 self.layer.swap(result.marks)
                 if result.match is not None:
-                    self.base.localiser.accept(result.match)
+                    self._accept(result.match)
                 self.last = result
                 self.frames += 1
         now = self.clock.now()
@@ -103,6 +104,20 @@ class LiveSensing:
             now,
             search,
         )
+
+    def _accept(self, match: Match) -> None:
+        localiser = self.base.localiser
+        was = localiser.correction
+        start = isinstance(localiser, DepthScanLocaliser) and not localiser.fixed
+        localiser.accept(match)
+        if start and localiser.fixed:
+            # Until its first fix the robot placed what it saw with the start pose it was
+            # given, off by just what that fix corrects (its odometry since is as good as
+            # ever): the marks move with the fix. Later corrections undo an error of unknown
+            # origin (a mark seen before a slip was placed right), and the camera renews
+            # what it sees anyway; those marks stay.
+            self.layer.move(localiser.correction.compose(was.inverse()))
+            self.moves += 1
 
     def _sense(
         self,

@@ -303,7 +303,7 @@ def match_scan(
     if yaw_spread > math.radians(settings.search_yaw) / 2:
         pose = Pose2D(pose.x, pose.y, predicted.yaw)
     # map <- odom = pose * odom^-1
-    found = pose.compose(_inverse(odom_pose))
+    found = pose.compose(odom_pose.inverse())
     accepted = quality >= settings.min_quality and narrow <= settings.max_spread
     jump = (pose.distance_to(predicted), abs(wrap_angle(pose.yaw - predicted.yaw)))
     at_prediction = float(
@@ -325,10 +325,10 @@ def match_scan(
         peak_gain=float(raw[peak] - raw[here]),
         turn_offset=turn_offset, turn_gain=float(raw[turn] - raw[here]),
         turn_correction=Pose2D(float(xs[turn]), float(ys[turn]), float(yaws[turn])).compose(
-            _inverse(odom_pose)
+            odom_pose.inverse()
         ),
         peak_correction=Pose2D(float(xs[peak]), float(ys[peak]), float(yaws[peak])).compose(
-            _inverse(odom_pose)
+            odom_pose.inverse()
         ),
         along_unobserved=along_unobserved,
     )  # fmt: skip
@@ -342,11 +342,6 @@ def _agree(a: Pose2D, b: Pose2D) -> bool:
 def _apart(a: Pose2D, b: Pose2D) -> bool:
     """Two odometry poses far enough apart to see different things (SNAP_VIEW_*)."""
     return a.distance_to(b) >= SNAP_VIEW_XY or abs(wrap_angle(a.yaw - b.yaw)) >= SNAP_VIEW_YAW
-
-
-def _inverse(pose: Pose2D) -> Pose2D:
-    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-    return Pose2D(-(c * pose.x + s * pose.y), -(-s * pose.x + c * pose.y), wrap_angle(-pose.yaw))
 
 
 class Localiser(Protocol):
@@ -401,7 +396,7 @@ class TurnScale:
             return correction
         here = correction.compose(odometry)
         turned_less = Pose2D(here.x, here.y, wrap_angle(here.yaw - signed * self.share))
-        return turned_less.compose(_inverse(odometry))
+        return turned_less.compose(odometry.inverse())
 
     def corrected(self, taken: float, *, matched: bool) -> None:
         """The corrections turned the estimate by `taken` (rad): sampled once odometry has
@@ -439,6 +434,9 @@ class DepthScanLocaliser:
         self._peak_agreed_at = Pose2D(0.0, 0.0, 0.0)
         self._peak_turned = False  # whether that fit was the heading's alone
         self._applied = False  # whether any match has been applied
+        # Whether a match's correction has been taken (the first fix, a large one, a blend):
+        # until then the estimate is the start pose given.
+        self.fixed = False
         # Odometry travel since the last applied match, summed match to match (at 5 Hz no
         # step wraps): the net change since then reads two whole panoramic turns as none.
         self._odometry: Pose2D | None = None
@@ -642,7 +640,7 @@ class DepthScanLocaliser:
             # Only if it fits clearly better than the start pose given: one that fits as
             # well is another reading of moved furniture (mrb-04: 0.24 m off from a start
             # given exactly, the prediction fitting 0.90 of the points, the match 0.92).
-            self.correction = match.correction
+            self.correction, self.fixed = match.correction, True
             self._measured()
             return True
         if large:
@@ -663,6 +661,7 @@ class DepthScanLocaliser:
             self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
                 self.correction, self._pending, self._agreeing = match.correction, None, 0
+                self.fixed = True
                 self._measured()
             return False
         self._pending, self._agreeing = None, 0
@@ -689,7 +688,7 @@ class DepthScanLocaliser:
         # As for the position: what the cap left is still uncertain.
         self.variance_yaw = max(self.variance_yaw, (abs(wanted) - abs(turn)) ** 2)
         moved = Pose2D(here.x + dx, here.y + dy, wrap_angle(here.yaw + turn))
-        self.correction = moved.compose(_inverse(match.odometry))
+        self.correction, self.fixed = moved.compose(match.odometry.inverse()), True
         return False
 
 

@@ -5,6 +5,7 @@ the path follower checks the path ahead against it every tick."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -12,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.grid import FREE, OCCUPIED, OccupancyGrid
 from nava3_bt.navigation.depth_points import DepthPoints
 
@@ -150,6 +152,26 @@ class ObstacleLayer:
         """Take the marks `updated` computed (on the tick: readers never see half a frame)."""
         self.marks = marks
         self.updates += 1
+
+    def move(self, by: Pose2D) -> None:
+        """Move every mark by the rigid motion `by` (a map point p goes to `by` composed with
+        p), nearest cell; on the tick, with no frame in flight. Not an update."""
+        f = self.frame
+        rows, cols = np.mgrid[0 : f.height, 0 : f.width]
+        x = f.origin_x + (cols + 0.5) * f.resolution
+        y = f.origin_y + (rows + 0.5) * f.resolution
+        # Each cell takes the mark of the cell `by` moves onto it.
+        back = by.inverse()
+        c, s = math.cos(back.yaw), math.sin(back.yaw)
+        from_rows, from_cols, inside = self._cells_in_grid(
+            (back.x + c * x - s * y).ravel(), (back.y + s * x + c * y).ravel()
+        )
+        moved = LayerMarks.empty(self.marks.seen_at.shape)
+        for field in dataclasses.fields(LayerMarks):
+            getattr(moved, field.name).reshape(-1)[inside] = getattr(self.marks, field.name)[
+                from_rows, from_cols
+            ]
+        self.marks = moved
 
     def updated(self, points: DepthPoints, now: float) -> LayerMarks:
         """The marks after one frame, as new arrays (so a worker can compute them while the
