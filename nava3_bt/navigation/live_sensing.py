@@ -9,6 +9,7 @@ so the results are deterministic; on a robot they arrive when they arrive.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -110,13 +111,20 @@ class LiveSensing:
         was = localiser.correction
         start = isinstance(localiser, DepthScanLocaliser) and not localiser.fixed
         localiser.accept(match)
-        if start and localiser.fixed:
-            # Until its first fix the robot placed what it saw with the start pose it was
-            # given, off by just what that fix corrects (its odometry since is as good as
-            # ever): the marks move with the fix. Later corrections undo an error of unknown
-            # origin (a mark seen before a slip was placed right), and the camera renews
-            # what it sees anyway; those marks stay.
-            self.layer.move(localiser.correction.compose(was.inverse()))
+        if not (start and localiser.fixed):
+            return
+        # Until its first fix the robot placed what it saw with the start pose it was given,
+        # off by just what that fix corrects (its odometry since is as good as ever): the
+        # marks move with the fix. Later corrections undo an error of unknown origin (a mark
+        # seen before a slip was placed right), and the camera renews what it sees anyway.
+        by = localiser.correction.compose(was.inverse())
+        before, after = was.compose(match.odometry), localiser.correction.compose(match.odometry)
+        # Within twice one match's own error (a start given exactly), the fix says as much of
+        # the match as of the start, and a move would only round the marks onto other cells.
+        error = localiser.settings
+        shifted = before.distance_to(after) > 2.0 * error.measurement_xy
+        if shifted or abs(by.yaw) > math.radians(2.0 * error.measurement_yaw):
+            self.layer.move(by)
             self.moves += 1
 
     def _sense(
