@@ -1446,6 +1446,41 @@ def test_a_large_correction_is_taken_only_once_views_apart_agree_on_it(hall) -> 
     assert taken.distance_to(Pose2D(true.x - 0.35, true.y, true.yaw)) < 1e-6, taken
 
 
+def test_a_start_that_fits_is_not_thrown_off_by_one_view_of_moved_furniture(hall) -> None:
+    """A start given exactly fitted half of the points through furniture moved since the map
+    was made, and the first view 0.81 of them 0.64 m off; taken whole at once, it put a robot
+    that knew where it was 0.64 m off (mrb-09 start 1, realistic-navigation). A large first
+    match is taken whole only where the start cannot be right; otherwise it needs three
+    matches that agree from views apart, as any large correction (the unknown start's
+    spread excuses no view seen again)."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+    grid = build_map(hall).grid
+    _, first = _matched(hall, true, true)
+
+    def view(turned: float, start_fit: float = 0.5) -> Match:
+        """A match from `turned` degrees round that puts the robot 0.6 m west."""
+        odometry = Pose2D(true.x, true.y, true.yaw + math.radians(turned))
+        west = Pose2D(odometry.x - 0.6, odometry.y, odometry.yaw)
+        return dataclasses.replace(
+            first, correction=west.compose(odometry.inverse()), odometry=odometry,
+            jump=(0.6, 0.0), quality=0.85, predicted_quality=start_fit, accepted=True,
+            spread=0.0, peak_gain=0.0, turn_gain=0.0, along_unobserved=False,
+        )  # fmt: skip
+
+    localiser = DepthScanLocaliser(grid)
+    for k in range(7):  # 4 degrees a frame: one view
+        localiser.accept(view(4.0 * k))
+    assert localiser.correction == Pose2D(0.0, 0.0, 0.0) and not localiser.fixed
+    for turned in (55.0, 90.0):  # with the first, three views 30 degrees apart
+        localiser.accept(view(turned))
+    taken = localiser.correction.compose(true)
+    assert localiser.fixed and taken.distance_to(Pose2D(true.x - 0.6, true.y, 0.0)) < 1e-6
+    # A start that cannot be right (it fits a tenth of the points) is corrected at once.
+    lost = DepthScanLocaliser(grid)
+    lost.accept(view(0.0, start_fit=0.1))
+    assert lost.fixed and lost.correction.compose(true).distance_to(taken) < 1e-6
+
+
 def test_the_search_is_widened_for_a_better_fit_elsewhere_only_once_views_apart_agree(
     hall,
 ) -> None:

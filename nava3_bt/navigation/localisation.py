@@ -634,7 +634,19 @@ class DepthScanLocaliser:
             return False
         self.accepted += 1
         self.quality = match.quality
-        if self.accepted == 1 and match.quality >= s.first_fix_quality and better:
+        # A large first match is taken whole from one view only where the start pose given
+        # cannot be right (it fits less than LOST_FIT of the points). A start given exactly
+        # fitted 0.50-0.73 of them through a stale map's moved furniture, and single views
+        # fitted 0.81-0.93 at poses 0.29-0.64 m or 8 degrees off: taken whole at once, each
+        # put a robot that knew where it was off (3 of 25 episodes, realistic-navigation
+        # start 1: mrb-09, tea-09, ws-09).
+        lost_start = match.predicted_quality < LOST_FIT
+        if (
+            self.accepted == 1
+            and match.quality >= s.first_fix_quality
+            and better
+            and (lost_start or not large)
+        ):
             # The first confident match localises the robot (a start pose that is off by
             # half a metre is the commonest case): nothing earlier to stay consistent with.
             # Only if it fits clearly better than the start pose given: one that fits as
@@ -656,7 +668,9 @@ class DepthScanLocaliser:
             )
             if not agrees:
                 self._agreeing, self._agreed_at = 1, match.odometry
-            elif self._explained(match) or _apart(self._agreed_at, match.odometry):
+            elif (self.fixed and self._explained(match)) or _apart(self._agreed_at, match.odometry):
+                # Before the first fix the spread is the unknown start's, not one grown by
+                # travel: it excuses no view seen again.
                 self._agreeing, self._agreed_at = self._agreeing + 1, match.odometry
             self._pending = match.correction
             if self._agreeing >= s.snap_agreement:
