@@ -344,6 +344,35 @@ def _apart(a: Pose2D, b: Pose2D) -> bool:
     return a.distance_to(b) >= SNAP_VIEW_XY or abs(wrap_angle(a.yaw - b.yaw)) >= SNAP_VIEW_YAW
 
 
+@dataclass
+class Agreement:
+    """Matches agreeing on one correction (map <- odom), counted once per view: a match
+    counts only from odometry SNAP_VIEW_* apart from the last one counted, unless the
+    caller lets any view count. `kind` tells apart corrections that never agree."""
+
+    correction: Pose2D | None = None
+    count: int = 0
+    at: Pose2D = field(default_factory=lambda: Pose2D(0.0, 0.0, 0.0))  # odometry last counted
+    kind: str = ""
+
+    def add(self, correction: Pose2D, odometry: Pose2D, *, any_view: bool, kind: str = "") -> int:
+        """Count a match's correction; how many now agree."""
+        agrees = (
+            self.correction is not None
+            and self.kind == kind
+            and _agree(self.correction.compose(odometry), correction.compose(odometry))
+        )
+        if not agrees:
+            self.count, self.at = 1, odometry
+        elif any_view or _apart(self.at, odometry):
+            self.count, self.at = self.count + 1, odometry
+        self.correction, self.kind = correction, kind
+        return self.count
+
+    def reset(self) -> None:
+        self.correction, self.count = None, 0
+
+
 class Localiser(Protocol):
     """Keeps `map <- odom`; `pose(odom)` is the map pose the executive acts on."""
 
@@ -426,13 +455,9 @@ class DepthScanLocaliser:
         self.matches = 0
         self.accepted = 0
         self.last: Match | None = None
-        self._pending: Pose2D | None = None  # a large correction waiting for agreement
-        self._agreeing = 0
-        self._agreed_at = Pose2D(0.0, 0.0, 0.0)  # odometry at the last view that agreed
-        self._peak_pending: Pose2D | None = None  # a better fit the prior kept out (ditto)
-        self._peak_agreeing = 0
-        self._peak_agreed_at = Pose2D(0.0, 0.0, 0.0)
-        self._peak_turned = False  # whether that fit was the heading's alone
+        self._large = Agreement()  # a large correction waiting for agreement
+        # A better fit the prior kept out (ditto), of kind "position" or "heading".
+        self._peak = Agreement()
         self._applied = False  # whether any match has been applied
         # Whether a match's correction has been taken (the first fix, a large one, a blend):
         # until then the estimate is the start pose given.
@@ -534,27 +559,17 @@ class DepthScanLocaliser:
         if widening is None:
             # A frame that fits best at the estimate ends a heading's agreement; the
             # position's is counted over views apart and survives the frames between.
-            if self._peak_turned:
-                self._peak_pending, self._peak_agreeing = None, 0
+            if self._peak.kind == "heading":
+                self._peak.reset()
             return False
         heading = widening == "heading"
         peak = match.turn_correction if heading else match.peak_correction
-        there = peak.compose(match.odometry)
-        agrees = (
-            self._peak_pending is not None
-            and self._peak_turned == heading
-            and _agree(self._peak_pending.compose(match.odometry), there)
-        )
-        if not agrees:
-            self._peak_agreeing, self._peak_agreed_at = 1, match.odometry
-        elif heading or _apart(self._peak_agreed_at, match.odometry):
-            # The position's from different views, as a large correction's (SNAP_VIEW_*);
-            # the heading's rule asks a far better fit (PEAK_TURN_GAIN) instead.
-            self._peak_agreeing, self._peak_agreed_at = self._peak_agreeing + 1, match.odometry
-        self._peak_pending, self._peak_turned = peak, heading
-        if self._peak_agreeing < self.settings.snap_agreement:
+        # The position's from different views, as a large correction's (SNAP_VIEW_*); the
+        # heading's rule asks a far better fit (PEAK_TURN_GAIN) instead.
+        agreeing = self._peak.add(peak, match.odometry, any_view=heading, kind=widening)
+        if agreeing < self.settings.snap_agreement:
             return False  # applied as usual meanwhile
-        self._peak_pending, self._peak_agreeing = None, 0
+        self._peak.reset()
         # Twice the offset: as wide as the offset itself, the prior still outweighed it.
         if not heading:
             wide = (2.0 * match.peak_offset) ** 2
@@ -630,7 +645,7 @@ class DepthScanLocaliser:
         if large and not better:
             # The estimate fits the map about as well: another place that looks the same
             # (a second door, the next desk), not an error to correct.
-            self._pending, self._agreeing = None, 0
+            self._large.reset()
             return False
         self.accepted += 1
         self.quality = match.quality
@@ -662,23 +677,17 @@ class DepthScanLocaliser:
             # Unless the estimate's own uncertainty allows the jump, they must agree from
             # different views (SNAP_VIEW_XY, SNAP_VIEW_YAW apart): one view of furniture moved
             # since the map was made fits as well elsewhere frame after frame.
-            here = match.correction.compose(match.odometry)
-            agrees = self._pending is not None and _agree(
-                self._pending.compose(match.odometry), here
-            )
-            if not agrees:
-                self._agreeing, self._agreed_at = 1, match.odometry
-            elif (self.fixed and self._explained(match)) or _apart(self._agreed_at, match.odometry):
-                # Before the first fix the spread is the unknown start's, not one grown by
-                # travel: it excuses no view seen again.
-                self._agreeing, self._agreed_at = self._agreeing + 1, match.odometry
-            self._pending = match.correction
-            if self._agreeing >= s.snap_agreement:
-                self.correction, self._pending, self._agreeing = match.correction, None, 0
+            # Before the first fix the spread is the unknown start's, not one grown by travel:
+            # it excuses no view seen again.
+            explained = self.fixed and self._explained(match)
+            agreeing = self._large.add(match.correction, match.odometry, any_view=explained)
+            if agreeing >= s.snap_agreement:
+                self.correction = match.correction
+                self._large.reset()
                 self.fixed = True
                 self._measured()
             return False
-        self._pending, self._agreeing = None, 0
+        self._large.reset()
         # Blend in the robot's own frame (where it is, not about the odometry origin, where
         # a degree is a metre at 60 m), with a cap per update: no jumps mid-path.
         here = self.correction.compose(match.odometry)
