@@ -1446,6 +1446,33 @@ def test_a_large_correction_is_taken_only_once_views_apart_agree_on_it(hall) -> 
     assert taken.distance_to(Pose2D(true.x - 0.35, true.y, true.yaw)) < 1e-6, taken
 
 
+def test_scans_that_fit_badly_widen_the_position_only_as_the_base_travels(hall) -> None:
+    """A scan lying badly on the map at the prediction widens the search (the estimate may
+    have drifted off). Turning on the spot towards tables moved since the map was made,
+    ten such frames widened an estimate 2.5 cm off to 0.15 m, and matches fitting half the
+    points dragged it 0.3 m into a table (tea-09 start 3, realistic-navigation). A base
+    that has not moved cannot have lost its position; its heading still widens."""
+    true = Pose2D(6.5, 1.8, math.radians(150))
+
+    def widened(step_xy: float, step_deg: float) -> DepthScanLocaliser:
+        localiser, first = _matched(hall, true, true)
+        assert first.accepted and localiser.fixed
+        before = localiser.variance_yaw
+        for k in range(1, 11):
+            odometry = Pose2D(true.x - step_xy * k, true.y, true.yaw + math.radians(step_deg * k))
+            localiser.accept(
+                dataclasses.replace(
+                    first, accepted=False, odometry=odometry, correction=localiser.correction,
+                    predicted_quality=0.1, quality=0.2, peak_gain=0.0, turn_gain=0.0,
+                )  # fmt: skip
+            )
+        assert localiser.variance_yaw > before + 9 * math.radians(1.0) ** 2
+        return localiser
+
+    assert math.sqrt(widened(0.0, 10.0).variance_xy) < 0.06  # turning on the spot
+    assert math.sqrt(widened(0.1, 0.0).variance_xy) > 0.15  # driving 0.5 m/s
+
+
 def test_a_start_that_fits_is_not_thrown_off_by_one_view_of_moved_furniture(hall) -> None:
     """A start given exactly fitted half of the points through furniture moved since the map
     was made, and the first view 0.81 of them 0.64 m off; taken whole at once, it put a robot

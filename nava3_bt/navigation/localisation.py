@@ -37,8 +37,14 @@ STILL_YAW = 0.1
 # estimate drifted 0.5 m along the balcony while believed to 0.1 m was never found again:
 # the motion prior outweighed any fit half a metre off (bal-02 under realistic, 1.9 m off at
 # the end). A wrong match must still fit clearly better and agree three times to be taken.
+# The position's share grows with what the base travelled in that frame, LOST_XY per
+# LOST_TRAVEL: turning on the spot towards tables moved since the map was made, ten frames
+# that fitted badly widened an estimate 2.5 cm off to 0.15 m, and matches fitting half the
+# points then dragged it 0.3 m off into the table (tea-09 and tea-01 start 3,
+# realistic-navigation). A base that has not moved cannot have lost its position.
 LOST_FIT = 0.3
 LOST_XY = 0.05  # m
+LOST_TRAVEL = 0.1  # m: a frame at 0.5 m/s
 LOST_YAW = 1.0  # degrees
 # A match the motion prior placed (see DepthScanLocaliser._prior_chose): the scan alone fits
 # this much better (share of points) at a pose at least this far from the one taken.
@@ -466,6 +472,7 @@ class DepthScanLocaliser:
         # step wraps): the net change since then reads two whole panoramic turns as none.
         self._odometry: Pose2D | None = None
         self._travelled = 0.0  # m
+        self._step = 0.0  # m the odometry moved since the frame before (`_predict`)
         self._turned = 0.0  # rad
         # The estimate's variance (m^2, rad^2): unknown at the start, so the first matches
         # count in full; it grows with the odometry travelled and shrinks at each match.
@@ -497,6 +504,7 @@ class DepthScanLocaliser:
         accepted matches the search must widen (a 2 % angular scale error is 7 degrees
         per panoramic turn)."""
         last, self._odometry = self._odometry, odometry
+        self._step = 0.0
         if last is None:
             return
         s = self.settings
@@ -505,6 +513,7 @@ class DepthScanLocaliser:
         turned = abs(signed)
         if travelled < STILL_XY and turned < math.radians(STILL_YAW):
             return  # a base standing still whose odometry jitters has not moved
+        self._step = travelled
         if self._applied:  # before the first fix there is no heading to keep
             self.correction = self.turn_scale.compensated(self.correction, odometry, signed)
         self._travelled += travelled
@@ -622,7 +631,8 @@ class DepthScanLocaliser:
         if not match.accepted:
             lost = match.points >= s.min_points and match.predicted_quality < LOST_FIT
             if self._applied and lost:
-                self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + LOST_XY**2)
+                share = min(1.0, self._step / LOST_TRAVEL)
+                self.variance_xy = min(UNKNOWN_XY**2, self.variance_xy + share * LOST_XY**2)
                 self.variance_yaw = min(
                     math.radians(UNKNOWN_YAW) ** 2, self.variance_yaw + math.radians(LOST_YAW) ** 2
                 )
