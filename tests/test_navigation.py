@@ -1460,12 +1460,11 @@ def test_scans_that_fit_badly_widen_the_position_only_as_the_base_travels(hall) 
         before = localiser.variance_yaw
         for k in range(1, 11):
             odometry = Pose2D(true.x - step_xy * k, true.y, true.yaw + math.radians(step_deg * k))
-            localiser.accept(
-                dataclasses.replace(
-                    first, accepted=False, odometry=odometry, correction=localiser.correction,
-                    predicted_quality=0.1, quality=0.2, peak_gain=0.0, turn_gain=0.0,
-                )  # fmt: skip
-            )
+            unfitting = dataclasses.replace(
+                first, accepted=False, odometry=odometry, correction=localiser.correction,
+                predicted_quality=0.1, quality=0.2, peak_gain=0.0, turn_gain=0.0,
+            )  # fmt: skip
+            localiser.accept(unfitting)
         assert localiser.variance_yaw > before + 9 * math.radians(1.0) ** 2
         return localiser
 
