@@ -138,7 +138,7 @@ objects:
     needs: [hang out the clothes, hang up my coat, hang my jacket, hang the clothes]
     rooms: [balcony, bedroom, corridor, laundry room]
   - name: laundry basket
-    also: [hamper]
+    also: [hamper, laundry hamper]
     needs: [put the dirty laundry somewhere, collect the laundry]
     rooms: [balcony, laundry room, bathroom, bedroom]
   - name: trash bin
@@ -199,6 +199,10 @@ objects:
     rooms: [bathroom]
   - name: towel
     needs: [dry my hands, dry off after a shower]
+    rooms: [bathroom]
+  - name: towel holder
+    also: [towel rail, towel rack, towel bar]
+    needs: [hang up my towel, somewhere to hang the bath towel]
     rooms: [bathroom]
   # Household objects (AI2-THOR's vocabulary among them)
   - name: alarm clock
@@ -306,6 +310,10 @@ objects:
     rooms: [kitchen]
   - name: hand towel
     needs: [dry my hands, wipe my hands]
+    rooms: [bathroom]
+  - name: hand towel holder
+    also: [hand towel ring]
+    needs: [hang up the hand towel]
     rooms: [bathroom]
   - name: key chain
     also: [keys, car keys, house keys]
@@ -430,6 +438,10 @@ objects:
     also: [stuffed animal, cuddly toy, soft toy]
     needs: [something to cuddle, a toy for the child, comfort the baby]
     rooms: [bedroom]
+  - name: tennis racket
+    also: [racket, racquet, tennis racquet]
+    needs: [play tennis, hit a tennis ball]
+    rooms: [bedroom]
   - name: tissue box
     also: [tissues, kleenex]
     needs: [blow my nose, I have a cold, wipe my tears, sneezing]
@@ -437,6 +449,10 @@ objects:
   - name: toilet paper
     also: [toilet roll, loo roll]
     needs: [out of toilet paper, wipe after the toilet]
+    rooms: [bathroom]
+  - name: toilet paper hanger
+    also: [toilet roll holder, toilet paper holder]
+    needs: [put a new roll on, hang the toilet paper]
     rooms: [bathroom]
   - name: tomato
     also: [tomatoes]
