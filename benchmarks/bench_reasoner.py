@@ -1,6 +1,7 @@
 """Accuracy and speed of the offline reasoner on demand instructions.
 
     python benchmarks/bench_reasoner.py [DATA.jsonl ...] [--show-misses]
+    python benchmarks/bench_reasoner.py --suite office --suite ithor   # the reasoner alone
     taskset -c 0 python benchmarks/bench_reasoner.py   # latency on one core
 
 Reports top-1 and top-3 accuracy (an acceptable answer is first / among the first three)
@@ -10,7 +11,11 @@ instruction. Rows of world "ai2thor" (the default) choose among AI2-THOR's objec
 from the procthor wheel (a closed vocabulary); rows of world "office" run as a mission
 does: the open knowledge base with the office's regions, scored against its categories.
 Default data: the out-of-distribution dev and test halves and the in-distribution
-regression set (tests/data/).
+regression set (tests/data/). `--suite NAME` instead scores a benchmark suite's
+instructions as its missions do (the open knowledge base with the task world's labelled
+regions): a task counts when the chosen object is its goal's category. That is the reasoner
+alone, no navigation, for checking that a change to it leaves the suites' choices as they
+were (`--show-misses` lists the tasks it gets wrong).
 """
 
 from __future__ import annotations
@@ -74,6 +79,32 @@ class Tally:
         return f"top-1 {self.top1 / n:.3f}  top-3 {self.top3 / n:.3f}"
 
 
+def suite_choices(name: str, embedder: object, show_misses: bool) -> None:
+    """The reasoner alone on one benchmark suite: how many tasks get their goal's category."""
+    from nava3_bt.bench.task_file import load_suite
+    from nava3_bt.sim_stubs.world_file import load_world
+    from nava3_bt.sim_stubs.world_map import labelled_regions
+
+    reasoner = OfflineReasoner(embedder=embedder)
+    worlds: dict[str, tuple[object, list[RegionOption]]] = {}
+    tasks = load_suite(name).tasks
+    right = 0
+    for task in tasks:
+        if task.world not in worlds:
+            world = load_world(task.world)
+            regions = [
+                RegionOption(r.label, r.level, r.polygon, r.room) for r in labelled_regions(world)
+            ]
+            worlds[task.world] = (world, regions)
+        world, regions = worlds[task.world]
+        category = world.solid(task.goal).category
+        chosen = reasoner.infer_goal(task.instruction, regions, None).target_object
+        right += correct(chosen, [category])
+        if show_misses and not correct(chosen, [category]):
+            print(f"  miss {task.id} {task.instruction!r} -> {chosen} (goal {category})")
+    print(f"suite {name:18} n={len(tasks):3}   reasoner alone: {right} of {len(tasks)} right")
+
+
 def load_rows(path: Path) -> list[dict]:
     rows = [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
     return [r for r in rows if "instruction" in r]
@@ -87,9 +118,20 @@ def main() -> None:
     parser.add_argument(
         "--show-misses", action="store_true", help="list the misses (not of a *test* file)"
     )
+    parser.add_argument(
+        "--suite",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="score a benchmark suite's tasks instead (office, ithor); repeatable",
+    )
     args = parser.parse_args()
-    files = args.data or [DATA / name for name in DEFAULT_FILES]
     embedder = shared_embedder()
+    if args.suite:
+        for name in args.suite:
+            suite_choices(name, embedder, args.show_misses)
+        return
+    files = args.data or [DATA / name for name in DEFAULT_FILES]
     household = ai2thor_vocabulary()
     office_names, office_regions = office_world()
     worlds = {
