@@ -3,7 +3,8 @@
 It obeys 0x421 (control mode), 0x111 (motion, only in CAN mode and not e-stopped) and
 0x441 (clear faults), applies the protocol's 500 ms communication protection, and every
 20 ms publishes 0x211 (system state), 0x221 (motion state) and 0x311 (wheel odometry)
-computed from the simulated base's actual motion. Tests reach in to press the e-stop,
+computed from the simulated base's odometry (its drift and slips included, never
+the true motion). Tests reach in to press the e-stop,
 raise error bits or silence the feedback.
 """
 
@@ -106,17 +107,17 @@ class AgileXBasePeer:
 
     # -- what the firmware publishes -----------------------------------------------------
     def _publish(self) -> None:
-        last = time.monotonic()
         while not self._stop.wait(self._period):
             now = time.monotonic()
             with self.lock:
                 if now - self._last_command > COMMUNICATION_TIMEOUT or self.estop:
                     self.base.stop()
-                linear, lateral, angular = self.base.velocity
-            dt = now - last
-            last = now
-            self._wheels[0] += (linear - 0.5 * angular * self.track_width) * dt
-            self._wheels[1] += (linear + 0.5 * angular * self.track_width) * dt
+                linear, lateral, angular = self.base.measured_velocity
+                # The odometers count what the wheels turned (the drift model's count, slips
+                # included), not how the base truly moved: a driver must not see the truth.
+                distance, turned = self.base.odometry_travel
+            self._wheels[0] = distance - 0.5 * turned * self.track_width
+            self._wheels[1] = distance + 0.5 * turned * self.track_width
             if self.silent:
                 continue
             self._count = (self._count + 1) % 256

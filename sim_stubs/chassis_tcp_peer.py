@@ -4,6 +4,10 @@ It answers like the chassis (plain-text API paths in, one JSON object out per re
 navigates by itself: `/api/move` plans on the simulator's map and follows the path with
 its own controller, as the chassis' navigation stack would. The joystick command holds
 for `JOY_HOLD` s. Tests can press the e-stop, stall replies or drop connections.
+
+The pose it reports and navigates on is the simulated base's odometry (drift and slips
+included), never the truth: the simulator gives the chassis no lidar to localise with, so
+under drift this is a chassis that localises no better than its odometry.
 """
 
 from __future__ import annotations
@@ -70,7 +74,7 @@ class ChassisTcpPeer:
 
     def _dispatch(self, command: str, query: dict[str, str]) -> dict:
         if command == "/api/robot_status":
-            pose = self.base.true_pose()
+            pose = self.base.pose()
             return {
                 "move_status": self.move_status,
                 "current_pose": {"x": pose.x, "y": pose.y, "theta": pose.yaw},
@@ -99,7 +103,7 @@ class ChassisTcpPeer:
         if self.estop:
             self.move_status = "failed"
             return
-        start = self.base.true_pose()
+        start = self.base.pose()
         path = self.planner.plan((start.x, start.y), (goal.x, goal.y))
         if not path:
             self.move_status = "failed"
@@ -128,7 +132,7 @@ class ChassisTcpPeer:
                     if time.monotonic() > self._joy_until:
                         self.base.stop()
                     continue
-                pose = self.base.true_pose()
+                pose = self.base.pose()
                 if follower.done(pose):
                     self.base.stop()
                     self._follower, self.move_status = None, "succeeded"

@@ -63,7 +63,7 @@ class Go2SportPeer:
         self.moves: list[ReceivedMove] = []
         self.calls: dict[int, int] = {}
         self.call_times: list[tuple[float, int]] = []  # (monotonic time, api id), Move excluded
-        self._origin = base.true_pose()
+        self._origin = base.pose()
         self._last_move = -math.inf
         self._new_state = unitree_go_msg_dds__SportModeState_
         _attach(self)
@@ -111,8 +111,8 @@ class Go2SportPeer:
                 else:  # keep the sim base's own watchdog fed while the Move holds
                     linear, lateral, angular = self.base.command
                     self.base.set_velocity(linear, angular, lateral)
-                pose = self.base.true_pose()
-                linear, lateral, angular = self.base.velocity
+                pose = self.base.pose()
+                linear, lateral, angular = self.base.measured_velocity
             if self.silent:
                 continue
             local = _relative(self._origin, pose)

@@ -81,6 +81,9 @@ class KinematicBase(Base):
         self._collided = False
         self._closed = False
         self._distance_travelled = 0.0
+        # What the wheel encoders count (distance, heading turned), drift and slips included:
+        # a protocol peer reports these, never the true motion.
+        self._odometry_travel = (0.0, 0.0)
         self._moving = moving
         self.contacts = 0  # touches of the footprint with anything: a real base has no bumper
         self._drift = drift
@@ -148,6 +151,20 @@ class KinematicBase(Base):
     @property
     def distance_travelled(self) -> float:
         return self._distance_travelled
+
+    @property
+    def measured_velocity(self) -> tuple[float, float, float]:
+        """The velocity as the encoders measure it: the actual one times odometry's scale
+        errors (what a peer reports; `velocity` is the truth)."""
+        linear_scale, angular_scale = self._scale if self._drift is not None else (1.0, 1.0)
+        linear, lateral, angular = self.velocity
+        return (linear * linear_scale, lateral * linear_scale, angular * angular_scale)
+
+    @property
+    def odometry_travel(self) -> tuple[float, float]:
+        """Distance (m, signed) and heading (rad) odometry has counted since the start:
+        what a peer's wheel odometers report. Equal to the true motion when drift is off."""
+        return self._odometry_travel
 
     def press_estop(self) -> None:
         self._estop = True
@@ -234,6 +251,7 @@ class KinematicBase(Base):
 
     def _odometry_step(self, linear: float, lateral: float, angular: float, dt: float) -> Pose2D:
         if self._drift is None:
+            self._count_travel(linear, angular, dt)
             return self._true
         linear_scale, angular_scale = self._scale
         noisy_angular = angular * angular_scale + self._odom_rng.normal(
@@ -248,10 +266,10 @@ class KinematicBase(Base):
             and self._odom_rng.random() < drift.slips_per_minute * dt / 60.0
         ):
             slip = math.copysign(float(self._odom_rng.uniform(*drift.slip_distance)), linear)
-        return self._integrate(
-            self._odom,
-            linear * linear_scale + (slip / dt if dt > 0 else 0.0),
-            lateral * linear_scale,
-            noisy_angular,
-            dt,
-        )
+        counted = linear * linear_scale + (slip / dt if dt > 0 else 0.0)
+        self._count_travel(counted, noisy_angular, dt)
+        return self._integrate(self._odom, counted, lateral * linear_scale, noisy_angular, dt)
+
+    def _count_travel(self, linear: float, angular: float, dt: float) -> None:
+        distance, turned = self._odometry_travel
+        self._odometry_travel = (distance + linear * dt, turned + angular * dt)

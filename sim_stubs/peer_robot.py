@@ -48,7 +48,7 @@ class PeerRobot:
             raise
 
     def _open(self, profile: RobotProfile, sim: Simulator, planner: GridPlanner) -> Base:
-        lock, start = self.realtime.lock, sim.base.true_pose()
+        lock, start = self.realtime.lock, sim.base.pose()
         if profile.driver == "realman-can":
             from nava3_bt.sim_stubs.agilex_can_peer import AgileXBasePeer
 

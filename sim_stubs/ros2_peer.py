@@ -99,7 +99,7 @@ class Ros2RobotPeer:
         self.silent_images = False
         self.publish_map_to_odom = publish_map_to_odom
         self.twists: list[ReceivedTwist] = []
-        self._origin = base.true_pose()
+        self._origin = base.pose()
         self._last_twist = -math.inf
         self._endpoints = dds.TopicEndpoints(settings.domain_id, settings.network_interface)
         self._endpoints.reader(
@@ -155,8 +155,8 @@ class Ros2RobotPeer:
                 else:  # keep the sim base's own watchdog fed while the Twist holds
                     linear, lateral, angular = self.base.command
                     self.base.set_velocity(linear, angular, lateral)
-                pose = self.base.true_pose()
-                linear, lateral, angular = self.base.velocity
+                pose = self.base.pose()
+                linear, lateral, angular = self.base.measured_velocity
             wall = time.time()
             local = relative(self._origin, pose)
             if not self.silent_odom:

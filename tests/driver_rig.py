@@ -11,7 +11,7 @@ from nava3_bt.clock import SimClock
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.frames import Pose2D
 from nava3_bt.mapping.grid import GridFrame, OccupancyGrid
-from nava3_bt.sim_stubs.kinematic_base import KinematicBase
+from nava3_bt.sim_stubs.kinematic_base import KinematicBase, OdometryDrift
 from nava3_bt.sim_stubs.realtime_sim import RealTimeSim
 
 # The simulated robot's hardware is looser than any driver limit, so what the tests see
@@ -26,10 +26,21 @@ HARDWARE = BaseLimits(
 )
 
 
+# Wheel slips ten times a second of driving, 2 cm each: odometry runs clearly ahead of the
+# truth within a second, so a peer that reported the truth would be caught.
+SLIPPING = OdometryDrift(
+    linear_scale_sigma=0.0,
+    angular_scale_sigma=0.0,
+    yaw_rate_noise=0.0,
+    slips_per_minute=600.0,
+    slip_distance=(0.02, 0.02),
+)
+
+
 class FloorRig:
     """A KinematicBase at (10, 10) on a free 20 m x 20 m floor, stepped at 200 Hz of wall time."""
 
-    def __init__(self, model: str = "unicycle") -> None:
+    def __init__(self, model: str = "unicycle", drift: OdometryDrift | None = None) -> None:
         self.clock = SimClock()
         frame = GridFrame(origin_x=0.0, origin_y=0.0, resolution=0.05, width=400, height=400)
         grid = OccupancyGrid(np.zeros((400, 400), dtype=np.int8), frame)
@@ -39,6 +50,7 @@ class FloorRig:
             start=Pose2D(10.0, 10.0, 0.0),
             model=model,
             limits=HARDWARE,
+            drift=drift,
         )
         self.sim = RealTimeSim(step=self._step)
         self.lock = self.sim.lock

@@ -14,7 +14,7 @@ pytest.importorskip("unitree_sdk2py", reason="the go2 extra is not installed")
 from nava3_bt.drivers.go2 import Go2Base
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.sim_stubs.go2_sport_peer import BALANCE_STAND, STOP_MOVE, Go2SportPeer
-from tests.driver_rig import FloorRig, hold, wait_for
+from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -24,8 +24,8 @@ LIMITS = BaseLimits(
 )
 
 
-def _robot(stand_locked: bool = False, limits: BaseLimits = LIMITS):
-    rig = FloorRig(model="holonomic").__enter__()
+def _robot(stand_locked: bool = False, limits: BaseLimits = LIMITS, drift=None):
+    rig = FloorRig(model="holonomic", drift=drift).__enter__()
     peer = Go2SportPeer(
         base=rig.base,
         lock=rig.lock,
@@ -103,6 +103,27 @@ def test_pose_comes_from_sportmodestate(robot) -> None:
     assert pose.x == pytest.approx(truth.x - 10.0, abs=0.01)
     assert pose.y == pytest.approx(truth.y - 10.0, abs=0.01)
     assert pose.yaw == pytest.approx(truth.yaw, abs=0.01)
+
+
+def test_sportmodestate_reports_odometry_not_the_truth() -> None:
+    """With slipping feet the state topic carries the robot's odometry, never its true pose."""
+    driver, peer, rig = _robot(drift=SLIPPING)
+    try:
+        assert wait_for(lambda: driver.health().ok, timeout=5.0), driver.health().message
+        hold(1.2, lambda: driver.set_velocity(0.5, 0.0, 0.0))
+        driver.stop()
+        assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
+        time.sleep(0.1)
+        with rig.lock:
+            truth, odometry = rig.base.true_pose(), rig.base.pose()
+        pose = driver.pose()
+    finally:
+        driver.close()
+        peer.close()
+        rig.__exit__()
+    assert odometry.distance_to(truth) > 0.1
+    assert math.hypot(pose.x - (odometry.x - 10.0), pose.y - (odometry.y - 10.0)) < 0.01
+    assert math.hypot(pose.x - (truth.x - 10.0), pose.y - (truth.y - 10.0)) > 0.08
 
 
 def test_stand_lock_gets_balance_stand_before_move() -> None:

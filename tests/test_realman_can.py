@@ -14,7 +14,7 @@ import pytest
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.drivers.realman_can import RealManCanBase, agilex_database
 from nava3_bt.sim_stubs.agilex_can_peer import AgileXBasePeer
-from tests.driver_rig import FloorRig, hold, wait_for
+from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -98,6 +98,34 @@ def test_wheel_odometry_tracks_the_base(robot) -> None:
     assert start.x == pytest.approx(0.0, abs=1e-6)  # odometry starts at the origin given
     assert math.hypot(moved.x - (truth.x - 10.0), moved.y - (truth.y - 10.0)) < 0.02
     assert moved.yaw == pytest.approx(truth.yaw, abs=math.radians(2))
+
+
+def test_wheel_odometry_counts_the_slips_not_the_true_motion() -> None:
+    """The peer's odometers report what the wheels turned (drift included), never the truth:
+    the driver's pose is the base's odometry, ahead of the true pose by the slips."""
+    channel = f"test-can-{next(_channels)}"
+    with FloorRig(drift=SLIPPING) as rig:
+        peer_bus = can.Bus(interface="virtual", channel=channel)
+        host_bus = can.Bus(interface="virtual", channel=channel)
+        peer = AgileXBasePeer(bus=peer_bus, base=rig.base, lock=rig.lock, track_width=TRACK)
+        driver = RealManCanBase(bus=host_bus, limits=LIMITS, track_width=TRACK)
+        try:
+            assert wait_for(lambda: driver.health().ok), driver.health().message
+            hold(1.5, lambda: driver.set_velocity(0.4, 0.0))
+            driver.stop()
+            assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
+            time.sleep(0.1)
+            with rig.lock:
+                truth, odometry = rig.base.true_pose(), rig.base.pose()
+            moved = driver.pose()
+        finally:
+            driver.close()
+            peer.close()
+            host_bus.shutdown()
+            peer_bus.shutdown()
+    assert odometry.distance_to(truth) > 0.1  # the slips put odometry well ahead
+    assert math.hypot(moved.x - (odometry.x - 10.0), moved.y - (odometry.y - 10.0)) < 0.02
+    assert math.hypot(moved.x - (truth.x - 10.0), moved.y - (truth.y - 10.0)) > 0.08
 
 
 def test_estop_refuses_motion_until_released(robot) -> None:

@@ -14,7 +14,7 @@ from nava3_bt.drivers.realman_tcp import ChassisConnection, ChassisError, RealMa
 from nava3_bt.frames import Pose2D
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.chassis_tcp_peer import ChassisTcpPeer
-from tests.driver_rig import FloorRig, hold, wait_for
+from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -77,6 +77,31 @@ def test_joystick_velocity_is_clamped_streamed_and_zeroed(robot) -> None:
     assert time.monotonic() - hung_at < 0.5 + 0.5 / LIMITS.max_linear_accel + 0.6
     last = [p for _, p in peer.requests if p.startswith("/api/joy_control")][-1]
     assert last.endswith("linear_velocity=0.000")
+
+
+def test_the_chassis_reports_its_odometry_not_the_truth() -> None:
+    """The simulated chassis has no lidar: the pose it reports is its odometry, slips and
+    all; a chassis reporting the true pose would hand the executive the world's truth."""
+    with FloorRig(drift=SLIPPING) as rig:
+        planner = GridPlanner(rig.base._grid, PlannerSettings(robot_radius=0.3))
+        peer = ChassisTcpPeer(base=rig.base, lock=rig.lock, planner=planner)
+        host, port = peer.address
+        driver = RealManTcpBase(host=host, port=port, limits=LIMITS)
+        try:
+            assert wait_for(lambda: driver.health().ok), driver.health().message
+            hold(1.5, lambda: driver.set_velocity(0.4, 0.0))
+            driver.stop()
+            assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
+            time.sleep(0.3)  # a status poll after the stop
+            with rig.lock:
+                truth, odometry = rig.base.true_pose(), rig.base.pose()
+            pose = driver.pose()
+        finally:
+            driver.close()
+            peer.close()
+    assert odometry.distance_to(truth) > 0.1
+    assert pose.distance_to(odometry) < 0.01
+    assert pose.distance_to(truth) > 0.08
 
 
 def test_estop_refuses_motion(robot) -> None:
