@@ -1899,3 +1899,14 @@ def test_the_can_driver_avoids_an_unmapped_box_in_a_real_time_mission(tmp_path: 
     assert report.contacts == 0, f"{report.failure_reason}: {first_contact}"
     assert min(closest) > 0.05  # it went by the box on the way to the tea room, untouched
     assert report.success, report.failure_reason
+
+
+def test_the_localised_base_keeps_the_simulator_s_truth_from_the_executive() -> None:
+    from tests.driver_rig import FloorRig
+
+    base = LocalisedBase(FloorRig().base, OdometryLocaliser())
+    assert base.pose() == Pose2D(10.0, 10.0, 0.0)  # the estimate, through the localiser
+    assert base.command == (0.0, 0.0, 0.0)  # the driver's other diagnostics pass through
+    for truth in ("true_pose", "velocity", "clearance_at", "contacts"):
+        with pytest.raises(AttributeError, match=f"'{truth}' is the simulator's truth"):
+            getattr(base, truth)

@@ -736,6 +736,13 @@ def make_localiser(name: str, grid: OccupancyGrid) -> OdometryLocaliser | DepthS
     raise ValueError(f"unknown localiser {name!r}: use one of {', '.join(LOCALISERS)}")
 
 
+# What only the simulated base knows (`KinematicBase`): the true pose, velocity and
+# clearance, its contact count. A leaf that asked for them would drive on the truth.
+SIMULATOR_TRUTH = frozenset(
+    {"true_pose", "velocity", "clearance_at", "contacts", "touch", "distance_travelled"}
+)
+
+
 class LocalisedBase(Base):
     """The base as the executive sees it: commands go to the driver unchanged, the pose is
     the localiser's map pose (`map <- odom` composed with the driver's odometry)."""
@@ -765,5 +772,10 @@ class LocalisedBase(Base):
 
     def __getattr__(self, name: str):
         # Whatever else the driver offers (its diagnostics, the commands it sent) stays
-        # reachable through the wrapper; only the pose is the localiser's.
+        # reachable through the wrapper; only the pose is the localiser's. The simulated
+        # base's truth is not: the executive sees what a robot would, never the world.
+        if name in SIMULATOR_TRUTH:
+            raise AttributeError(
+                f"{name!r} is the simulator's truth (for scoring only), not the executive's"
+            )
         return getattr(self.base, name)
