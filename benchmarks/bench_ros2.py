@@ -52,7 +52,8 @@ def cmd_vel_stream(instruction: str) -> None:
     ended = time.monotonic()
     received = [t.time for t in peer.twists if began <= t.time <= ended]
     sent = [t for t, _ in base.sent if began <= t <= ended]
-    print(f"mission: {'SUCCESS' if report.success else 'FAILURE'} in {report.wall_time_s:.1f} s")
+    outcome = "SUCCESS" if report.success else "FAILURE"
+    print(f"mission: {outcome} in {report.wall_time_s:.1f} s ({report.perception})")
     print(f"cmd_vel at the robot: {_jitter(received, 0.05)} (target p99 <= 5 ms)")
     print(f"cmd_vel at the driver: {_jitter(sent, 0.05)}")
 

@@ -135,7 +135,8 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     assert isinstance(last["turn_scale_error"], float)
     assert abs(last["turn_scale_error"]) <= MAX_TURN_SCALE
     assert main(["replay", str(record), "--keys", "e q"]) == 0
-    assert capsys.readouterr().out.rstrip().endswith("end: SUCCESS")
+    last = capsys.readouterr().out.rstrip().splitlines()[-1]
+    assert last.startswith("end: SUCCESS (perception SIMULATED")
     # --report: the robot's own map and trajectory (no ground-truth goal outline).
     page = (report_dir / "index.html").read_text()
     assert "<svg" in page and "<img " in page and "realman-can" in page

@@ -8,6 +8,7 @@ import json
 import re
 import shutil
 import subprocess
+import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -172,7 +173,9 @@ def test_replay_steps_to_model_calls_and_failures(recorded, capsys) -> None:
     text = capsys.readouterr().out
     assert "model call offline.infer_goal" in text and "model call sim-perception.point" in text
     assert "x UsePlannedPoint" in text  # the first failure: no planned point yet
-    assert text.rstrip().endswith("end: SUCCESS")
+    # The outcome is never shown without what pointed: here the simulator's masks.
+    assert "perception SIMULATED" in text.splitlines()[0]
+    assert text.rstrip().splitlines()[-1].startswith("end: SUCCESS (perception SIMULATED")
     assert main(["replay", str(out / "missing.jsonl")]) == 2
 
 
@@ -236,3 +239,11 @@ def test_rerun_recording_of_a_run(tmp_path: Path) -> None:
     assert _short_run("--rerun", str(path)) == 0
     data = path.read_bytes()
     assert data[:4] == b"RRF2" and len(data) > 100_000  # rerun's file magic; frames inside
+    # rerun's own reader finds the perception label (a simulated run must read as one).
+    rerun = shutil.which("rerun") or str(Path(sys.executable).parent / "rerun")  # the sdk's CLI
+    printed = subprocess.run(
+        [rerun, "rrd", "print", "-vvv", str(path)], capture_output=True, text=True
+    )
+    assert printed.returncode == 0, printed.stderr[-1000:]
+    assert "/perception" in printed.stdout
+    assert "SIMULATED perception: the pointer reads" in printed.stdout

@@ -14,7 +14,13 @@ from nava3_bt.errors import UserError
 from nava3_bt.limits import RATE_HZ
 from nava3_bt.mission.assembly import check_run_values
 from nava3_bt.mission.context import MissionSettings
-from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
+from nava3_bt.models.registry import (
+    POINTERS,
+    REASONERS,
+    SIM_POINTER,
+    load_models_file,
+    pointer_backend,
+)
 from nava3_bt.trees.variants import VARIANTS
 
 # Successful office missions take 30-170 s of mission time; a search that has not found
@@ -162,10 +168,15 @@ def bench_command(args: argparse.Namespace) -> int:
         conditions=conditions,
     )
     total = len(run.specs())
+    pointers = sorted({pointer_backend(m.pointer, run.models) for m in methods})
+    perception = ", ".join(
+        "SIMULATED perception (ground-truth masks)" if p == SIM_POINTER else f"pointer {p}"
+        for p in pointers
+    )
     print(
         f"bench: suite {suite.name} ({len(suite.tasks)} tasks, {len(suite.scenes)} scenes) x"
         f" {args.episodes_per_task} starts x {len(methods)} method(s) = {total} episodes,"
-        f" {args.workers} {args.executor} worker(s), out {args.out}",
+        f" {args.workers} {args.executor} worker(s), out {args.out}; {perception}",
         file=sys.stderr,
     )
     executor = make_executor(args.executor, args.workers, args.ray_address)

@@ -120,6 +120,19 @@ def show(recording: Recording, index: int, out=None) -> None:
             print(f"  error:  {call['error']}", file=out)
 
 
+def perception_label(recording: Recording) -> str:
+    """What pointed in the recorded run: SIMULATED (the simulator's masks) or the model's
+    backend; a run's outcome is only read alongside it."""
+    perception = recording.header.get("perception")
+    if perception is None and recording.end:  # the run's report names it too
+        perception = recording.end.get("report", {}).get("perception")
+    if perception is None:
+        return "not recorded"
+    if str(perception).startswith("SIMULATED"):
+        return "SIMULATED (ground-truth instance masks; not a real-robot result)"
+    return str(perception)
+
+
 def _next(indices: list[int], current: int) -> int | None:
     return next((i for i in indices if i > current), None)
 
@@ -148,6 +161,7 @@ def replay_command(args: argparse.Namespace) -> int:
     scripted = args.keys is not None
     commands = iter(args.keys.split()) if scripted else None
     index = 0
+    print(f"{args.recording}: perception {perception_label(recording)}")
     show(recording, index)
     while True:
         if scripted:
@@ -189,7 +203,7 @@ def replay_command(args: argparse.Namespace) -> int:
         show(recording, index)
     if recording.end:
         report = recording.end["report"]
-        print(
-            f"end: {'SUCCESS' if report.get('success') else 'FAILURE'} {report.get('failure_reason', '')}".rstrip()
-        )
+        outcome = "SUCCESS" if report.get("success") else "FAILURE"
+        reason = f" {report['failure_reason']}" if report.get("failure_reason") else ""
+        print(f"end: {outcome}{reason} (perception {perception_label(recording)})")
     return 0

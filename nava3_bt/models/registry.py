@@ -183,9 +183,14 @@ def _reasoner(
     return _backend(REASONER_BACKENDS, backend, section, config, embedder_factory)
 
 
+def pointer_backend(name: str | None, config: dict[str, Any]) -> str:
+    """The pointer backend a run will build: `name` if given, else the models file's."""
+    return name or dict(config.get("pointer") or {}).get("backend", SIM_POINTER)
+
+
 def build_pointer(name: str | None, config: dict[str, Any], sim_pointer_factory) -> PointingModel:
     section = dict(config.get("pointer") or {})
-    backend = name or section.get("backend", SIM_POINTER)
+    backend = pointer_backend(name, config)
     if backend == SIM_POINTER:
         return sim_pointer_factory()
     if backend not in POINTER_BACKENDS:

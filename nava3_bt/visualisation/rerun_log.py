@@ -9,6 +9,7 @@ import numpy as np
 
 from nava3_bt.blackboard import mission_value
 from nava3_bt.errors import UserError
+from nava3_bt.mission.assembly import perception_note
 
 
 class RerunLogger:
@@ -27,6 +28,10 @@ class RerunLogger:
         self._last_detection = None
         frame = mission.map.image_frame
         self._stream.log("map/annotated", rr.Image(mission.map.annotated), static=True)
+        # What pointed, beside everything it pointed at: a simulated run must read as one.
+        self._stream.log(
+            "perception", rr.TextDocument(perception_note(mission.context.pointer)), static=True
+        )
         self._map_frame = frame
 
     def on_tick(self, tick: int) -> None:
