@@ -71,6 +71,7 @@ def test_the_bag_has_the_live_bags_topics_where_the_recording_has_the_data(conve
     assert len(bag[mt.ODOM]) == len(poses) < len(live[mt.ODOM])  # recorded poses, not ticks
     # the tree's status lines are the live ones, in order
     assert [m.data for _, m in bag[mt.STATUS]] == [m.data for _, m in live[mt.STATUS]]
+    assert live[mt.STATUS][0][1].data == "perception: SIMULATED"  # what pointed, first
     # the path ends where the robot ended (its poses are 2 cm apart, as the live path's)
     _, path = bag[mt.PATH][-1]
     end = path.poses[-1].pose.position

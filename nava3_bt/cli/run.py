@@ -22,7 +22,7 @@ from nava3_bt.cli.arguments import (
     parse_pose,
 )
 from nava3_bt.errors import UserError
-from nava3_bt.mission.assembly import Mission, check_run_values
+from nava3_bt.mission.assembly import Mission, check_run_values, perception_kind
 from nava3_bt.mission.context import MissionSettings
 from nava3_bt.mission.report import MissionReport
 from nava3_bt.models.registry import POINTERS, REASONERS, load_models_file
@@ -374,7 +374,7 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
             "instruction": args.instruction,
             "world": mission.place,
             "robot": mission.profile.name,
-            "perception": "SIMULATED" if pointer.simulated else pointer.name,
+            "perception": perception_kind(pointer),
         }
         if mission.simulated:  # the truth beside the estimate, and what the map lacks
             meta["conditions"] = mission.config.conditions.name

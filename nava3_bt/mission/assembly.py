@@ -74,6 +74,11 @@ def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
         )
 
 
+def perception_kind(pointer: PointingModel) -> str:
+    """ "SIMULATED" or the pointer backend's name: what recordings and topics carry."""
+    return "SIMULATED" if pointer.simulated else pointer.name
+
+
 def perception_note(pointer: PointingModel) -> str:
     """How reports name the perception: the one place that asks whether it is simulated."""
     if pointer.simulated:

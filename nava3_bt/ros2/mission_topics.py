@@ -19,6 +19,7 @@ import py_trees
 
 from nava3_bt.blackboard import mission_value
 from nava3_bt.frames import Pose2D
+from nava3_bt.mission.assembly import perception_kind
 from nava3_bt.ros2.messages import MessageTypes
 from nava3_bt.ros2.settings import MAP_QOS, SENSOR_DATA, QosSettings
 
@@ -45,6 +46,11 @@ TOPICS: dict[str, tuple[str, QosSettings]] = {
 }
 PATH_PERIOD = 1.0  # s between Path messages: each carries the whole path so far
 MARKER_SPHERE, MARKER_CYLINDER, MARKER_ADD = 2, 3, 0
+
+
+def perception_line(kind: str) -> str:
+    """The status topic's first line: SIMULATED perception or the pointer's backend."""
+    return f"perception: {kind}"
 
 
 @dataclass(frozen=True)
@@ -166,6 +172,7 @@ class MissionTopics(TopicMessages):
         self._views_sent: set[int] = set()
         self._detection: int | None = None
         self._sent_annotated = False
+        self._sent_perception = False
 
     def stamp_ns(self) -> int:
         return int((self.epoch + self.context.clock.now()) * 1e9)
@@ -177,6 +184,11 @@ class MissionTopics(TopicMessages):
         def emit(topic: str, message: Any) -> None:
             out.append(Outgoing(topic, message, now_ns))
 
+        if not self._sent_perception:  # what pointed, before anything it pointed at
+            self._sent_perception = True
+            pointer = getattr(self.context, "pointer", None)
+            kind = perception_kind(pointer) if pointer is not None else "not known"
+            emit(STATUS, self.types.new("std_msgs/msg/String", data=perception_line(kind)))
         if not self._sent_annotated and self.annotated is not None:
             self._sent_annotated = True
             emit(ANNOTATED, self.image(self.annotated, now_ns, self.frames["map"]))

@@ -94,12 +94,19 @@ class RecordingTopics(mt.TopicMessages):
         markers: tuple | None = None
         views_sent: set[str] = set()
         leaf_state: dict[str, tuple[str, str]] = {}
-        for tick, state in zip(self.recording.ticks, self.recording.states, strict=True):
+        perception = str(self.recording.header.get("perception") or "not recorded")
+        for index, (tick, state) in enumerate(
+            zip(self.recording.ticks, self.recording.states, strict=True)
+        ):
             now_ns = int((self.epoch + float(tick["time"])) * 1e9)
             out: list[mt.Outgoing] = []
 
             def emit(topic: str, message: Any, now_ns: int = now_ns, out: list = out) -> None:
                 out.append(mt.Outgoing(topic, message, now_ns))
+
+            if index == 0:  # as MissionTopics: what pointed, first
+                line = mt.perception_line(perception)
+                emit(mt.STATUS, self.types.new("std_msgs/msg/String", data=line))
 
             board = state["blackboard"]
             if tick.get("pose") is not None:
