@@ -242,6 +242,31 @@ def test_workers_are_replaced_after_their_share_of_episodes() -> None:
 
 
 @ON_MINI_RUN
+def test_a_run_mixing_perceptions_says_which_each_method_measured(
+    mini_run: Path, tmp_path: Path
+) -> None:
+    # The same rows relabelled as another method's, pointed by a VLM: the joined table must
+    # not file them under the sim run's SIMULATED line.
+    vlm = tmp_path / "vlm"
+    vlm.mkdir()
+    meta = json.loads((mini_run / "results.json").read_text())
+    meta["methods"] = {"full pointer=openai": meta["methods"]["full"]}
+    meta["method_specs"] = {"full pointer=openai": meta["method_specs"]["full"]}
+    (vlm / "results.json").write_text(json.dumps(meta))
+    rows = [json.loads(line) for line in (mini_run / "episodes.jsonl").read_text().splitlines()]
+    for row in rows:
+        row["method"], row["perception"] = "full pointer=openai", "openai:test-vlm"
+    (vlm / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in rows))
+    out = tmp_path / "joined"
+    assert main(["bench", "compare", str(mini_run), str(vlm), "--out", str(out)]) == 0
+    table = (out / "results.md").read_text()
+    assert "- full: SIMULATED perception" in table
+    assert "- full pointer=openai: openai:test-vlm" in table
+    results = json.loads((out / "results.json").read_text())
+    assert results["methods"]["full pointer=openai"]["perception"] == "openai:test-vlm"
+
+
+@ON_MINI_RUN
 def test_compare_joins_runs(mini_run: Path, tmp_path: Path, capsys) -> None:
     assert (
         main(["bench", "compare", str(mini_run), str(mini_run), "--out", str(tmp_path / "c")]) == 0

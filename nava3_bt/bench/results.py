@@ -64,6 +64,7 @@ def aggregate(
             "scenes": per_scene,
             "overall": summarise(mine),
             "avg_sr": round(sum(srs) / len(srs), 4) if srs else None,
+            "perception": _perception(mine),  # a run may compare the sim pointer with a VLM
         }
     return out
 
@@ -97,6 +98,12 @@ def markdown(results: dict[str, Any], scenes: list[str]) -> str:
         " SR and SPL over all episodes of the scene.",
         "",
     ]
+    kinds = {m.get("perception", results["perception"]) for m in results["methods"].values()}
+    if len(kinds) > 1:  # mixed: every row says which perception it measured
+        lines += [
+            f"- {method}: {data['perception']}" for method, data in results["methods"].items()
+        ]
+        lines.append("")
     header = ["Method"] + [f"{scene} {m}" for scene in scenes for m in ("NE↓", "SR↑")]
     header += ["SPL↑", "Avg. SR↑", "episodes"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -199,7 +206,9 @@ def bar_chart(results: dict[str, Any], scenes: list[str], path: Path) -> None:
         values = [
             100.0 * (results["methods"][method]["scenes"][s].get("sr") or 0.0) for s in scenes
         ]
-        axes.bar([x + i * width for x in xs], values, width, label=f"{method} (sim)")
+        perception = results["methods"][method].get("perception", results["perception"])
+        kind = "sim" if perception.startswith("SIMULATED") else perception
+        axes.bar([x + i * width for x in xs], values, width, label=f"{method} ({kind})")
     for j, (label, values) in enumerate(paper):
         heights = [100.0 * values[s][1] if s in values else 0.0 for s in scenes]
         axes.bar(
@@ -213,7 +222,9 @@ def bar_chart(results: dict[str, Any], scenes: list[str], path: Path) -> None:
     axes.set_xticks([x + width * (groups - 1) / 2 for x in xs], scenes, rotation=15, ha="right")
     axes.set_ylabel("success rate (%)")
     axes.set_ylim(0, 100)
-    axes.set_title(f"SR per scene: {results['suite']} ({results['perception'].split(' (')[0]})")
+    kinds = {m.get("perception", results["perception"]) for m in results["methods"].values()}
+    perception = results["perception"].split(" (")[0] if len(kinds) == 1 else "mixed perception"
+    axes.set_title(f"SR per scene: {results['suite']} ({perception})")
     axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     figure.tight_layout()
     figure.savefig(path, dpi=120)
