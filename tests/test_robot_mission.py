@@ -134,6 +134,11 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     assert last["localiser"] == "depth-scan" and last["matches"] > 0
     assert isinstance(last["turn_scale_error"], float)
     assert abs(last["turn_scale_error"]) <= MAX_TURN_SCALE
+    # What live sensing saw: each frame's virtual scan, thinned, and its match.
+    sensing = [t["sensing"] for t in recording.ticks if "sensing" in t]
+    scans = [s for s in sensing if "scan" in s]
+    assert scans and all(len(s["scan"]) <= 60 for s in scans)
+    assert any(s.get("match", {}).get("accepted") for s in scans)
     assert main(["replay", str(record), "--keys", "e q"]) == 0
     last = capsys.readouterr().out.rstrip().splitlines()[-1]
     assert last.startswith("end: SUCCESS (perception SIMULATED")
@@ -146,6 +151,9 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
         rerun = shutil.which("rerun") or ".venv/bin/rerun"
         verified = subprocess.run([rerun, "rrd", "verify", str(rrd)], capture_output=True)
         assert verified.returncode == 0, verified.stderr[-1000:]
+        printed = subprocess.run([rerun, "rrd", "print", str(rrd)], capture_output=True, text=True)
+        assert "/world/virtual_scan" in printed.stdout  # rerun's own reader finds the scans
+        assert "/navigation/match_quality" in printed.stdout
 
 
 def test_the_live_view_and_groot2_work_on_the_robot_path(office_map: Path, capsys) -> None:

@@ -57,6 +57,7 @@ def recorded(tmp_path_factory) -> tuple[Path, SimMission, dict]:
         root=mission.root,
         context=mission.context,
         meta={"instruction": "coffee"},
+        sensing=mission.sensing_view(),
     )
     stream = io.StringIO()
     live = LiveView(
@@ -158,6 +159,9 @@ def test_recording_round_trip(recorded) -> None:
     assert final["blackboard"]["goal"]["target_object"] == report.target_object
     calls = [c for t in recording.ticks for c in t.get("model_calls", [])]
     assert len(calls) == report.model_calls and all(c["reply"] or c["error"] for c in calls)
+    # Live sensing's virtual scans ride along (under ideal the sim robot does not match them).
+    scans = [t["sensing"] for t in recording.ticks if "scan" in t.get("sensing", {})]
+    assert len(scans) > 10 and all("match" not in s for s in scans)
     scan = next(
         t["blackboard"]["scan"] for t in recording.ticks if t.get("blackboard", {}).get("scan")
     )

@@ -105,6 +105,23 @@ def show(recording: Recording, index: int, out=None) -> None:
             f" {navigation['unmapped_cells']} unmapped cells in the live layer",
             file=out,
         )
+    sensing = tick.get("sensing")
+    if sensing is not None:  # what live sensing saw on this line
+        parts = []
+        if "scan" in sensing:
+            match = sensing.get("match")
+            parts.append(
+                f"scan of {len(sensing['scan'])} points"
+                + (
+                    f", match quality {match['quality']:.2f}"
+                    f" {'accepted' if match['accepted'] else 'rejected'}"
+                    if match
+                    else ""
+                )
+            )
+        if "layer" in sensing:
+            parts.append(f"live layer {len(sensing['layer'])} unmapped cells")
+        print(f"sensing: {'; '.join(parts)}", file=out)
     if truth is not None:  # simulation: what only the simulator knows
         x, y, yaw = truth["pose"]
         print(

@@ -386,6 +386,7 @@ def _observers(args: argparse.Namespace, mission: Mission, view: str):
             meta=meta,
             truth=mission.truth if mission.simulated else None,
             navigation=mission.navigation_summary,
+            sensing=mission.sensing_view(),
         )
         observers.append(recorder)
     rerun_log = None

@@ -39,7 +39,7 @@ from nava3_bt.models.interfaces import PointingModel, ReasoningModel, RegionOpti
 from nava3_bt.models.registry import build_reasoner
 from nava3_bt.models.sentence_embeddings import shared_embedder
 from nava3_bt.navigation.grid_planner import GridPlanner
-from nava3_bt.navigation.live_sensing import LiveSensing
+from nava3_bt.navigation.live_sensing import LiveSensing, SensingView
 from nava3_bt.navigation.localisation import LocalisedBase, make_localiser
 from nava3_bt.navigation.obstacle_layer import LayerSettings, ObstacleLayer
 from nava3_bt.panorama import gap_warning
@@ -316,6 +316,11 @@ class Mission(abc.ABC):
             else {"quality": round(last.quality, 2), "accepted": last.accepted},
             **self.sensing.layer.summary(self.context.clock.now()),
         }
+
+    def sensing_view(self) -> SensingView | None:
+        """A new reader of what live sensing sees, for one recording, report or rerun log
+        (None: the base navigates by itself)."""
+        return None if self.sensing is None else SensingView(self.sensing, self.context.clock)
 
     @abc.abstractmethod
     def close(self) -> None:

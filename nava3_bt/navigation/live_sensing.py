@@ -153,3 +153,56 @@ def _to_base(points: np.ndarray, pose: Pose2D) -> np.ndarray:
     c, s = np.cos(pose.yaw), np.sin(pose.yaw)
     dx, dy = points[:, 0] - pose.x, points[:, 1] - pose.y
     return np.stack([c * dx + s * dy, -s * dx + c * dy], axis=1)
+
+
+# What a recording keeps of live sensing (`SensingView`): a scan thinned to this many points
+# (its shape, not every column); the layer's cells at most this often, capped.
+SCAN_VIEW_POINTS = 60
+LAYER_VIEW_PERIOD = 2.0  # s of mission time
+LAYER_VIEW_CELLS = 4000
+
+
+class SensingView:
+    """What live sensing saw, as plain lists, when it changed since this reader last asked:
+    the virtual scan of each new decimated frame (map frame, at the estimate it was placed
+    with) and its match; every LAYER_VIEW_PERIOD the live layer's unmapped cell centres.
+    One per consumer (a recording, a rerun log): each sees every change."""
+
+    def __init__(self, sensing: LiveSensing, clock: Clock) -> None:
+        self.sensing = sensing
+        self.clock = clock
+        self._scan: SensingResult | None = None
+        self._layer: list = []
+        self._layer_at = -math.inf
+
+    def __call__(self) -> dict | None:
+        view: dict = {}
+        last = self.sensing.last
+        if last is not None and last is not self._scan:
+            self._scan = last
+            scan = last.points.scan
+            kept = np.linspace(0, len(scan) - 1, min(len(scan), SCAN_VIEW_POINTS)).round()
+            view["scan"] = np.round(scan[kept.astype(np.int64)], 2).tolist()
+            if last.match is not None:
+                view["match"] = {
+                    "quality": round(float(last.match.quality), 2),
+                    "accepted": bool(last.match.accepted),
+                }
+        now = self.clock.now()
+        if now - self._layer_at >= LAYER_VIEW_PERIOD:
+            self._layer_at = now
+            layer = self.sensing.layer
+            rows, cols = np.nonzero(layer.marked(now))
+            f = layer.frame
+            centres = np.stack(
+                [
+                    f.origin_x + (cols + 0.5) * f.resolution,
+                    f.origin_y + (rows + 0.5) * f.resolution,
+                ],
+                axis=1,
+            )[:LAYER_VIEW_CELLS]
+            cells = np.round(centres, 2).tolist()
+            if cells != self._layer:
+                self._layer = cells
+                view["layer"] = cells
+        return view or None

@@ -26,6 +26,7 @@ class RerunLogger:
         self._trajectory: list[list[float]] = []
         self._last_scan = None
         self._last_detection = None
+        self._sensing = mission.sensing_view()  # None: the base navigates by itself
         frame = mission.map.image_frame
         self._stream.log("map/annotated", rr.Image(mission.map.annotated), static=True)
         # What pointed, beside everything it pointed at: a simulated run must read as one.
@@ -64,6 +65,32 @@ class RerunLogger:
         target = mission_value("target_position")
         if target is not None:
             stream.log("world/target", rr.Points3D([[target[0], target[1], 0.0]], radii=0.2))
+        view = self._sensing() if self._sensing is not None else None
+        if view:
+            self._log_sensing(view)
+
+    def _log_sensing(self, view: dict) -> None:
+        """The virtual scan where it was placed (teal: match accepted, grey: rejected, blue:
+        not matched), the match quality over time and the live layer's unmapped cells."""
+        rr, stream = self.rr, self._stream
+        if "scan" in view:
+            match = view.get("match")
+            colour = (
+                (170, 200, 240)
+                if match is None
+                else ((0, 150, 150) if match["accepted"] else (150, 150, 150))
+            )
+            points = [[x, y, 0.3] for x, y in view["scan"]]
+            stream.log("world/virtual_scan", rr.Points3D(points, radii=0.03, colors=colour))
+            if match is not None:
+                stream.log("navigation/match_quality", rr.Scalars(match["quality"]))
+        if "layer" in view:
+            cells = [[x, y, 0.05] for x, y in view["layer"]]
+            stream.log("world/live_layer", rr.Points3D(cells, radii=0.025, colors=(150, 40, 170)))
+        correction = self.context.base.localiser.correction
+        stream.log(
+            "navigation/correction_m", rr.Scalars(float(np.hypot(correction.x, correction.y)))
+        )
 
     def finish(self) -> None:
         self._stream.flush()

@@ -96,9 +96,13 @@ class RunRecorder:
         meta: dict,
         truth: Callable[[], dict[str, Any]] | None = None,
         navigation: Callable[[], dict[str, Any] | None] | None = None,
+        sensing: Callable[[], dict[str, Any] | None] | None = None,
     ) -> None:
         """`truth`: in simulation, what only the simulator knows (true pose, people,
-        contacts), recorded beside the estimate under "truth" for debugging and reports."""
+        contacts), recorded beside the estimate under "truth" for debugging and reports.
+        `sensing`: what live sensing saw when it changed (`Mission.sensing_view`: each
+        frame's virtual scan and match, the live layer's cells), under "sensing"."""
+        self.sensing = sensing
         self.truth = truth
         self._truth: dict[str, Any] | None = None
         self.navigation = navigation  # the localiser and obstacle layer, when they change
@@ -175,6 +179,7 @@ class RunRecorder:
             navigation = None
         else:
             self._navigation = navigation
+        sensing = self.sensing() if self.sensing is not None else None
         if not (
             changed_status
             or changed_messages
@@ -183,6 +188,7 @@ class RunRecorder:
             or moved
             or truth
             or navigation
+            or sensing
         ):
             return
         line: dict[str, Any] = {
@@ -204,6 +210,8 @@ class RunRecorder:
             line["truth"] = truth
         if navigation:
             line["navigation"] = navigation
+        if sensing:
+            line["sensing"] = sensing
         self._write(line)
 
     def _changed_truth(self) -> dict[str, Any] | None:

@@ -76,12 +76,35 @@ def _draw_truth(image: np.ndarray, frame: GridFrame, recording: Recording) -> No
             cv2.drawMarker(image, _pixel(frame, height, x, y), (0, 0, 0), cv2.MARKER_CROSS, 16, 3)
 
 
+def _draw_sensing(image: np.ndarray, frame: GridFrame, recording: Recording) -> None:
+    """What live sensing saw: the virtual scan of every decimated frame where it was placed
+    (teal where its match was accepted, grey where rejected, light blue with no matching),
+    and the live layer's unmapped cells as last recorded (filled purple)."""
+    height = image.shape[0]
+    layer = None
+    for tick in recording.ticks:
+        sensing = tick.get("sensing") or {}
+        if "layer" in sensing:
+            layer = sensing["layer"]
+        match = sensing.get("match")
+        colour = (
+            (170, 200, 240)
+            if match is None
+            else ((0, 150, 150) if match["accepted"] else (150, 150, 150))
+        )
+        for x, y in sensing.get("scan", []):
+            cv2.circle(image, _pixel(frame, height, x, y), 1, colour, -1)
+    for x, y in layer or []:
+        cv2.circle(image, _pixel(frame, height, x, y), 2, (150, 40, 170), -1)
+
+
 def global_view_with_trajectory(
     annotated: np.ndarray, frame: GridFrame, recording: Recording, goal_polygon: list | None
 ) -> np.ndarray:
     image = np.ascontiguousarray(annotated.copy())
     height = image.shape[0]
     _draw_truth(image, frame, recording)
+    _draw_sensing(image, frame, recording)
     poses = [t["pose"] for t in recording.ticks if t.get("pose")]
     points = np.array([_pixel(frame, height, x, y) for x, y, _ in poses], dtype=np.int32)
     if len(points) > 1:
@@ -236,7 +259,9 @@ def write_report(
         sections.append(
             "<h2>Global view</h2><p>Trajectory in red from the orange start to the magenta final pose;"
             " waypoints as blue crosses; the projected target as a green star; the goal instance"
-            " outlined in green.</p>"
+            " outlined in green. Live sensing: the virtual scan of each decimated depth frame"
+            " where it was placed (teal: its match accepted, grey: rejected, light blue: not"
+            " matched) and the live layer's unmapped cells as last recorded (purple).</p>"
             f'<img class="map" alt="global view with trajectory" src="{_png_data_uri(view)}">'
         )
     scans = _scan_views(recording, base)
