@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 
@@ -83,3 +84,25 @@ def hold(seconds: float, action: Callable[[], None], period: float = 0.05) -> No
     while time.monotonic() < end:
         action()
         time.sleep(period)
+
+
+def drive_straight_and_settle(driver, rig: FloorRig, seconds: float = 1.5) -> tuple[Pose2D, Pose2D]:
+    """Drive `driver` straight at 0.4 m/s for `seconds`, stop, let the feedback settle; the
+    base's (true pose, odometry) then."""
+    hold(seconds, lambda: driver.set_velocity(0.4, 0.0))
+    driver.stop()
+    assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
+    time.sleep(0.3)  # a feedback period or a status poll after the stop
+    with rig.lock:
+        return rig.base.true_pose(), rig.base.pose()
+
+
+def assert_reports_odometry(
+    seen: Pose2D, truth: Pose2D, odometry: Pose2D, origin: tuple[float, float] = (0.0, 0.0)
+) -> None:
+    """`seen` (a driver's pose, in a frame whose origin is `origin` in the rig's) is the
+    base's odometry, not the truth: the slips put the two well apart."""
+    x, y = seen.x + origin[0], seen.y + origin[1]
+    assert odometry.distance_to(truth) > 0.1  # the slips put odometry well ahead
+    assert math.hypot(x - odometry.x, y - odometry.y) < 0.02
+    assert math.hypot(x - truth.x, y - truth.y) > 0.08

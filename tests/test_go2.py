@@ -14,7 +14,14 @@ pytest.importorskip("unitree_sdk2py", reason="the go2 extra is not installed")
 from nava3_bt.drivers.go2 import Go2Base
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.sim_stubs.go2_sport_peer import BALANCE_STAND, STOP_MOVE, Go2SportPeer
-from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
+from tests.driver_rig import (
+    SLIPPING,
+    FloorRig,
+    assert_reports_odometry,
+    drive_straight_and_settle,
+    hold,
+    wait_for,
+)
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -110,20 +117,12 @@ def test_sportmodestate_reports_odometry_not_the_truth() -> None:
     driver, peer, rig = _robot(drift=SLIPPING)
     try:
         assert wait_for(lambda: driver.health().ok, timeout=5.0), driver.health().message
-        hold(1.2, lambda: driver.set_velocity(0.5, 0.0, 0.0))
-        driver.stop()
-        assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
-        time.sleep(0.1)
-        with rig.lock:
-            truth, odometry = rig.base.true_pose(), rig.base.pose()
-        pose = driver.pose()
+        truth, odometry = drive_straight_and_settle(driver, rig)
+        assert_reports_odometry(driver.pose(), truth, odometry, origin=(10.0, 10.0))
     finally:
         driver.close()
         peer.close()
         rig.__exit__()
-    assert odometry.distance_to(truth) > 0.1
-    assert math.hypot(pose.x - (odometry.x - 10.0), pose.y - (odometry.y - 10.0)) < 0.01
-    assert math.hypot(pose.x - (truth.x - 10.0), pose.y - (truth.y - 10.0)) > 0.08
 
 
 def test_stand_lock_gets_balance_stand_before_move() -> None:

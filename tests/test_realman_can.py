@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import time
@@ -14,7 +15,15 @@ import pytest
 from nava3_bt.drivers.motion_limits import BaseLimits
 from nava3_bt.drivers.realman_can import RealManCanBase, agilex_database
 from nava3_bt.sim_stubs.agilex_can_peer import AgileXBasePeer
-from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
+from nava3_bt.sim_stubs.kinematic_base import OdometryDrift
+from tests.driver_rig import (
+    SLIPPING,
+    FloorRig,
+    assert_reports_odometry,
+    drive_straight_and_settle,
+    hold,
+    wait_for,
+)
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -23,10 +32,10 @@ LIMITS = BaseLimits(max_linear=0.5, max_angular=1.0, max_linear_accel=1.0, max_a
 _channels = itertools.count()
 
 
-@pytest.fixture
-def robot() -> Iterator[tuple[RealManCanBase, AgileXBasePeer, FloorRig]]:
+@contextlib.contextmanager
+def _robot(drift: OdometryDrift | None = None):
     channel = f"test-can-{next(_channels)}"
-    with FloorRig() as rig:
+    with FloorRig(drift=drift) as rig:
         peer_bus = can.Bus(interface="virtual", channel=channel)
         host_bus = can.Bus(interface="virtual", channel=channel)
         peer = AgileXBasePeer(bus=peer_bus, base=rig.base, lock=rig.lock, track_width=TRACK)
@@ -39,6 +48,12 @@ def robot() -> Iterator[tuple[RealManCanBase, AgileXBasePeer, FloorRig]]:
             peer.close()
             host_bus.shutdown()
             peer_bus.shutdown()
+
+
+@pytest.fixture
+def robot() -> Iterator[tuple[RealManCanBase, AgileXBasePeer, FloorRig]]:
+    with _robot() as parts:
+        yield parts
 
 
 def test_dbc_encodes_the_protocol_examples() -> None:
@@ -103,29 +118,9 @@ def test_wheel_odometry_tracks_the_base(robot) -> None:
 def test_wheel_odometry_counts_the_slips_not_the_true_motion() -> None:
     """The peer's odometers report what the wheels turned (drift included), never the truth:
     the driver's pose is the base's odometry, ahead of the true pose by the slips."""
-    channel = f"test-can-{next(_channels)}"
-    with FloorRig(drift=SLIPPING) as rig:
-        peer_bus = can.Bus(interface="virtual", channel=channel)
-        host_bus = can.Bus(interface="virtual", channel=channel)
-        peer = AgileXBasePeer(bus=peer_bus, base=rig.base, lock=rig.lock, track_width=TRACK)
-        driver = RealManCanBase(bus=host_bus, limits=LIMITS, track_width=TRACK)
-        try:
-            assert wait_for(lambda: driver.health().ok), driver.health().message
-            hold(1.5, lambda: driver.set_velocity(0.4, 0.0))
-            driver.stop()
-            assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
-            time.sleep(0.1)
-            with rig.lock:
-                truth, odometry = rig.base.true_pose(), rig.base.pose()
-            moved = driver.pose()
-        finally:
-            driver.close()
-            peer.close()
-            host_bus.shutdown()
-            peer_bus.shutdown()
-    assert odometry.distance_to(truth) > 0.1  # the slips put odometry well ahead
-    assert math.hypot(moved.x - (odometry.x - 10.0), moved.y - (odometry.y - 10.0)) < 0.02
-    assert math.hypot(moved.x - (truth.x - 10.0), moved.y - (truth.y - 10.0)) > 0.08
+    with _robot(drift=SLIPPING) as (driver, _, rig):
+        truth, odometry = drive_straight_and_settle(driver, rig)
+        assert_reports_odometry(driver.pose(), truth, odometry, origin=(10.0, 10.0))
 
 
 def test_estop_refuses_motion_until_released(robot) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Iterator
@@ -14,16 +15,24 @@ from nava3_bt.drivers.realman_tcp import ChassisConnection, ChassisError, RealMa
 from nava3_bt.frames import Pose2D
 from nava3_bt.navigation.grid_planner import GridPlanner, PlannerSettings
 from nava3_bt.sim_stubs.chassis_tcp_peer import ChassisTcpPeer
-from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
+from nava3_bt.sim_stubs.kinematic_base import OdometryDrift
+from tests.driver_rig import (
+    SLIPPING,
+    FloorRig,
+    assert_reports_odometry,
+    drive_straight_and_settle,
+    hold,
+    wait_for,
+)
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
 LIMITS = BaseLimits(max_linear=0.5, max_angular=1.0, max_linear_accel=1.0, max_angular_accel=2.0)
 
 
-@pytest.fixture
-def robot() -> Iterator[tuple[RealManTcpBase, ChassisTcpPeer, FloorRig]]:
-    with FloorRig() as rig:
+@contextlib.contextmanager
+def _robot(drift: OdometryDrift | None = None):
+    with FloorRig(drift=drift) as rig:
         planner = GridPlanner(rig.base._grid, PlannerSettings(robot_radius=0.3))
         peer = ChassisTcpPeer(base=rig.base, lock=rig.lock, planner=planner)
         host, port = peer.address
@@ -34,6 +43,12 @@ def robot() -> Iterator[tuple[RealManTcpBase, ChassisTcpPeer, FloorRig]]:
         finally:
             driver.close()
             peer.close()
+
+
+@pytest.fixture
+def robot() -> Iterator[tuple[RealManTcpBase, ChassisTcpPeer, FloorRig]]:
+    with _robot() as parts:
+        yield parts
 
 
 def test_status_gives_the_chassis_pose(robot) -> None:
@@ -82,26 +97,9 @@ def test_joystick_velocity_is_clamped_streamed_and_zeroed(robot) -> None:
 def test_the_chassis_reports_its_odometry_not_the_truth() -> None:
     """The simulated chassis has no lidar: the pose it reports is its odometry, slips and
     all; a chassis reporting the true pose would hand the executive the world's truth."""
-    with FloorRig(drift=SLIPPING) as rig:
-        planner = GridPlanner(rig.base._grid, PlannerSettings(robot_radius=0.3))
-        peer = ChassisTcpPeer(base=rig.base, lock=rig.lock, planner=planner)
-        host, port = peer.address
-        driver = RealManTcpBase(host=host, port=port, limits=LIMITS)
-        try:
-            assert wait_for(lambda: driver.health().ok), driver.health().message
-            hold(1.5, lambda: driver.set_velocity(0.4, 0.0))
-            driver.stop()
-            assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
-            time.sleep(0.3)  # a status poll after the stop
-            with rig.lock:
-                truth, odometry = rig.base.true_pose(), rig.base.pose()
-            pose = driver.pose()
-        finally:
-            driver.close()
-            peer.close()
-    assert odometry.distance_to(truth) > 0.1
-    assert pose.distance_to(odometry) < 0.01
-    assert pose.distance_to(truth) > 0.08
+    with _robot(drift=SLIPPING) as (driver, _, rig):
+        truth, odometry = drive_straight_and_settle(driver, rig)
+        assert_reports_odometry(driver.pose(), truth, odometry)
 
 
 def test_estop_refuses_motion(robot) -> None:

@@ -27,7 +27,14 @@ from nava3_bt.frames import CameraIntrinsics, CameraMount, Pose2D
 from nava3_bt.ros2.messages import message_types
 from nava3_bt.ros2.settings import Ros2Settings
 from nava3_bt.sim_stubs.ros2_peer import CMD_VEL_TIMEOUT, Ros2RobotPeer
-from tests.driver_rig import SLIPPING, FloorRig, hold, wait_for
+from tests.driver_rig import (
+    SLIPPING,
+    FloorRig,
+    assert_reports_odometry,
+    drive_straight_and_settle,
+    hold,
+    wait_for,
+)
 
 pytestmark = pytest.mark.realtime  # keeps to wall-clock time: run alone (scripts/test.sh)
 
@@ -91,19 +98,11 @@ def test_odom_carries_the_robot_s_odometry_not_the_truth() -> None:
         base = Ros2Base(settings=settings, limits=LIMITS)
         try:
             assert wait_for(lambda: base.health().ok, 5.0), base.health().message
-            hold(1.5, lambda: base.set_velocity(0.4, 0.0))
-            base.stop()
-            assert wait_for(lambda: rig.base.velocity == (0.0, 0.0, 0.0))
-            time.sleep(0.2)
-            with rig.lock:
-                truth, odometry = rig.base.true_pose(), rig.base.pose()
-            seen = base.pose()
+            truth, odometry = drive_straight_and_settle(base, rig)
+            assert_reports_odometry(base.pose(), truth, odometry)
         finally:
             base.close()
             peer.close()
-    assert odometry.distance_to(truth) > 0.1  # slipping wheels: odometry runs ahead
-    assert seen.distance_to(odometry) < 0.02
-    assert seen.distance_to(truth) > 0.08
 
 
 def test_stale_odometry_stops_the_robot_and_fails_health() -> None:
