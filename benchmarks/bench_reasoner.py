@@ -99,8 +99,9 @@ def suite_choices(name: str, embedder: object, show_misses: bool) -> None:
         world, regions = worlds[task.world]
         category = world.solid(task.goal).category
         chosen = reasoner.infer_goal(task.instruction, regions, None).target_object
-        right += correct(chosen, [category])
-        if show_misses and not correct(chosen, [category]):
+        hit = correct(chosen, [category])
+        right += hit
+        if show_misses and not hit:
             print(f"  miss {task.id} {task.instruction!r} -> {chosen} (goal {category})")
     print(f"suite {name:18} n={len(tasks):3}   reasoner alone: {right} of {len(tasks)} right")
 

@@ -87,6 +87,7 @@ class KinematicBase(Base):
         self._moving = moving
         self.contacts = 0  # touches of the footprint with anything: a real base has no bumper
         self._drift = drift
+        self._scale = (1.0, 1.0)  # odometry's per-run scale errors (linear, angular)
         if drift is not None:
             rng = np.random.default_rng(drift.seed)
             self._odom_rng = rng
@@ -156,7 +157,7 @@ class KinematicBase(Base):
     def measured_velocity(self) -> tuple[float, float, float]:
         """The velocity as the encoders measure it: the actual one times odometry's scale
         errors (what a peer reports; `velocity` is the truth)."""
-        linear_scale, angular_scale = self._scale if self._drift is not None else (1.0, 1.0)
+        linear_scale, angular_scale = self._scale
         linear, lateral, angular = self.velocity
         return (linear * linear_scale, lateral * linear_scale, angular * angular_scale)
 

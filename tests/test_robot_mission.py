@@ -13,6 +13,8 @@ import socket
 import subprocess
 from pathlib import Path
 
+import cv2
+import numpy as np
 import pytest
 from shapely.geometry import Point
 
@@ -32,6 +34,7 @@ from nava3_bt.sim_stubs.simulator import Simulator
 from nava3_bt.sim_stubs.world_file import load_world
 from nava3_bt.sim_stubs.world_map import build_map
 from nava3_bt.visualisation.run_recording import read_recording
+from nava3_bt.visualisation.run_report import scan_colour
 from tests.worker_groups import ON_THE_LOOPBACK_NETWORK, TWO_AT_A_TIME
 
 # Whole missions in wall-clock time, two at a time (scripts/test.sh), on the worker of the
@@ -144,6 +147,9 @@ def test_a_mapdir_mission_through_the_can_driver_and_every_recorder(
     assert last.startswith("end: SUCCESS (perception SIMULATED")
     # --report: the robot's own map and trajectory (no ground-truth goal outline).
     page = (report_dir / "index.html").read_text()
+    # The global view draws the accepted matches' scans (exact colour: no antialiasing).
+    view = cv2.cvtColor(cv2.imread(str(report_dir / "global_view.png")), cv2.COLOR_BGR2RGB)
+    assert np.all(view == scan_colour({"accepted": True}), axis=-1).sum() > 50
     assert "<svg" in page and "<img " in page and "realman-can" in page
     assert "navigation_error_m" not in page
     # --rerun: the file rerun itself accepts.

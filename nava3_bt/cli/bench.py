@@ -8,6 +8,7 @@ import json
 import sys
 from pathlib import Path
 
+from nava3_bt.bench.results import SIM_NOTE
 from nava3_bt.bench.task_file import builtin_suite_for, load_suite
 from nava3_bt.cli.arguments import add_models_argument, add_seed_argument, add_world_argument
 from nava3_bt.errors import UserError
@@ -169,10 +170,7 @@ def bench_command(args: argparse.Namespace) -> int:
     )
     total = len(run.specs())
     pointers = sorted({pointer_backend(m.pointer, run.models) for m in methods})
-    perception = ", ".join(
-        "SIMULATED perception (ground-truth masks)" if p == SIM_POINTER else f"pointer {p}"
-        for p in pointers
-    )
+    perception = ", ".join(SIM_NOTE if p == SIM_POINTER else f"pointer {p}" for p in pointers)
     print(
         f"bench: suite {suite.name} ({len(suite.tasks)} tasks, {len(suite.scenes)} scenes) x"
         f" {args.episodes_per_task} starts x {len(methods)} method(s) = {total} episodes,"

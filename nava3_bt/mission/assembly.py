@@ -75,15 +75,17 @@ def check_run_values(rate_hz: float, settings: MissionSettings) -> None:
 
 
 def perception_kind(pointer: PointingModel) -> str:
-    """ "SIMULATED" or the pointer backend's name: what recordings and topics carry."""
+    """ "SIMULATED" or the pointer backend's name, what recordings and topics carry: the one
+    place that asks whether perception is simulated."""
     return "SIMULATED" if pointer.simulated else pointer.name
 
 
 def perception_note(pointer: PointingModel) -> str:
-    """How reports name the perception: the one place that asks whether it is simulated."""
-    if pointer.simulated:
+    """How reports name the perception."""
+    kind = perception_kind(pointer)
+    if kind == "SIMULATED":
         return "SIMULATED perception: the pointer reads the simulator's ground-truth instance masks"
-    return pointer.name
+    return kind
 
 
 def perception_checks(records: Sequence[Any]) -> dict[str, int]:

@@ -186,9 +186,8 @@ class MissionTopics(TopicMessages):
 
         if not self._sent_perception:  # what pointed, before anything it pointed at
             self._sent_perception = True
-            pointer = getattr(self.context, "pointer", None)
-            kind = perception_kind(pointer) if pointer is not None else "not known"
-            emit(STATUS, self.types.new("std_msgs/msg/String", data=perception_line(kind)))
+            line = perception_line(perception_kind(self.context.pointer))
+            emit(STATUS, self.types.new("std_msgs/msg/String", data=line))
         if not self._sent_annotated and self.annotated is not None:
             self._sent_annotated = True
             emit(ANNOTATED, self.image(self.annotated, now_ns, self.frames["map"]))

@@ -10,6 +10,7 @@ import numpy as np
 from nava3_bt.blackboard import mission_value
 from nava3_bt.errors import UserError
 from nava3_bt.mission.assembly import perception_note
+from nava3_bt.visualisation.run_report import LAYER_COLOUR, scan_colour
 
 
 class RerunLogger:
@@ -75,18 +76,15 @@ class RerunLogger:
         rr, stream = self.rr, self._stream
         if "scan" in view:
             match = view.get("match")
-            colour = (
-                (170, 200, 240)
-                if match is None
-                else ((0, 150, 150) if match["accepted"] else (150, 150, 150))
-            )
             points = [[x, y, 0.3] for x, y in view["scan"]]
-            stream.log("world/virtual_scan", rr.Points3D(points, radii=0.03, colors=colour))
+            stream.log(
+                "world/virtual_scan", rr.Points3D(points, radii=0.03, colors=scan_colour(match))
+            )
             if match is not None:
                 stream.log("navigation/match_quality", rr.Scalars(match["quality"]))
         if "layer" in view:
             cells = [[x, y, 0.05] for x, y in view["layer"]]
-            stream.log("world/live_layer", rr.Points3D(cells, radii=0.025, colors=(150, 40, 170)))
+            stream.log("world/live_layer", rr.Points3D(cells, radii=0.025, colors=LAYER_COLOUR))
         correction = self.context.base.localiser.correction
         stream.log(
             "navigation/correction_m", rr.Scalars(float(np.hypot(correction.x, correction.y)))

@@ -76,6 +76,17 @@ def _draw_truth(image: np.ndarray, frame: GridFrame, recording: Recording) -> No
             cv2.drawMarker(image, _pixel(frame, height, x, y), (0, 0, 0), cv2.MARKER_CROSS, 16, 3)
 
 
+LAYER_COLOUR = (150, 40, 170)  # the live layer's unmapped cells, purple
+
+
+def scan_colour(match: dict[str, Any] | None) -> tuple[int, int, int]:
+    """A recorded virtual scan's colour (RGB): teal where its match was accepted, grey
+    where rejected, light blue where it was not matched (the `odometry` localiser)."""
+    if match is None:
+        return (170, 200, 240)
+    return (0, 150, 150) if match["accepted"] else (150, 150, 150)
+
+
 def _draw_sensing(image: np.ndarray, frame: GridFrame, recording: Recording) -> None:
     """What live sensing saw: the virtual scan of every decimated frame where it was placed
     (teal where its match was accepted, grey where rejected, light blue with no matching),
@@ -86,16 +97,11 @@ def _draw_sensing(image: np.ndarray, frame: GridFrame, recording: Recording) -> 
         sensing = tick.get("sensing") or {}
         if "layer" in sensing:
             layer = sensing["layer"]
-        match = sensing.get("match")
-        colour = (
-            (170, 200, 240)
-            if match is None
-            else ((0, 150, 150) if match["accepted"] else (150, 150, 150))
-        )
+        colour = scan_colour(sensing.get("match"))
         for x, y in sensing.get("scan", []):
             cv2.circle(image, _pixel(frame, height, x, y), 1, colour, -1)
     for x, y in layer or []:
-        cv2.circle(image, _pixel(frame, height, x, y), 2, (150, 40, 170), -1)
+        cv2.circle(image, _pixel(frame, height, x, y), 2, LAYER_COLOUR, -1)
 
 
 def global_view_with_trajectory(
